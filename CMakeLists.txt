@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.25)
+project(dspbench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+set(DSPBENCH_PROFILE "quick" CACHE STRING "Profile that `ctest -L paper` runs (profiles/<name>.toml)")
+
+# Every dependency comes from Debian's packages (scripts/setup.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Bullet REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
+find_package(Threads REQUIRED)
+
+# Debian's BulletConfig.cmake sets variables only; wrap them in an imported target.
+add_library(Bullet::Bullet INTERFACE IMPORTED)
+set(_bullet_libs "")
+foreach(_lib BulletDynamics BulletCollision LinearMath)
+  find_library(_bullet_${_lib} ${_lib} PATHS ${BULLET_ROOT_DIR}/${BULLET_LIBRARY_DIRS} REQUIRED)
+  list(APPEND _bullet_libs ${_bullet_${_lib}})
+endforeach()
+set_target_properties(Bullet::Bullet PROPERTIES
+  INTERFACE_INCLUDE_DIRECTORIES "${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR}"
+  INTERFACE_LINK_LIBRARIES "${_bullet_libs}")
+
+add_library(dspbench_warnings INTERFACE)
+target_compile_options(dspbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare)
+
+# Provenance recorded in every result file.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE DSPBENCH_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+execute_process(COMMAND git status --porcelain --untracked-files=no WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE _git_dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DSPBENCH_GIT_COMMIT)
+  set(DSPBENCH_GIT_COMMIT "unknown")
+elseif(_git_dirty)
+  set(DSPBENCH_GIT_COMMIT "${DSPBENCH_GIT_COMMIT}-dirty")
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+configure_file(core/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
+
+# One static library per concern; sources are globbed so a new task or method is one file.
+function(dspbench_library name dir)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  add_library(${name} STATIC ${_srcs})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+  target_link_libraries(${name} PRIVATE dspbench_warnings PUBLIC ${ARGN})
+endfunction()
+
+dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
+dspbench_library(dspbench_nn nn dspbench_core)
+dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
+dspbench_library(dspbench_dsp dsp dspbench_nn dspbench_envs)
+dspbench_library(dspbench_baselines baselines dspbench_nn dspbench_dsp)
+dspbench_library(dspbench_report report dspbench_core)
+file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/*.cpp)
+list(FILTER _bench_srcs EXCLUDE REGEX ".*/(main|micro)\\.cpp$")
+add_library(dspbench_harness STATIC ${_bench_srcs})
+target_include_directories(dspbench_harness PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
+  PUBLIC dspbench_dsp dspbench_baselines dspbench_report Threads::Threads)
+
+add_executable(dspbench benchmark/main.cpp)
+target_link_libraries(dspbench PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
+target_compile_definitions(dspbench PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(dspbench_micro benchmark/micro.cpp)
+target_link_libraries(dspbench_micro PRIVATE dspbench_warnings dspbench_harness benchmark::benchmark)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

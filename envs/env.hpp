@@ -1,0 +1,85 @@
+// Task interface: a read-only TaskSpec (what a task is) apart from the mutable episode
+// state an Env holds (what is happening now), as MuJoCo splits mjModel from mjData.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/tensor.hpp"
+
+namespace dspbench {
+
+class Rng;
+
+// One trajectory-level perturbation of a task's expert (paper appendix), e.g. {1, "didnt_reach"}.
+struct PerturbationType {
+  int number = 0;
+  std::string name;
+  std::string description;
+};
+
+// Everything a learner or a report may know about a task before an episode starts.
+struct TaskSpec {
+  std::string name;         // e.g. "NeedleReach"
+  std::string arm;          // "PSM", "Bi-PSM" or "ECM"
+  std::string description;
+  int obs_dim = 0;          // robot/object observation (SurRoL's "observation")
+  int goal_dim = 0;         // desired goal appended for the policy (DEX concatenates it)
+  int act_dim = 0;
+  int horizon = 0;          // env steps per episode
+  std::vector<PerturbationType> perturbations;
+
+  int policy_input_dim() const { return obs_dim + goal_dim; }
+};
+
+struct StepResult {
+  VecD observation;   // size obs_dim
+  VecD desired_goal;  // size goal_dim
+  bool success = false;
+  double reward = 0.0;
+  // False when the physics state turned non-finite; the episode must end as a failure.
+  bool finite = true;
+};
+
+// A scripted expert for one episode. Created after Env::reset; reads privileged state.
+class Expert {
+ public:
+  virtual ~Expert() = default;
+  // The action the expert (or its perturbed variant) takes in the current state.
+  virtual VecD act() = 0;
+  // True from the first step at which this variant's actions deviate from the clean
+  // expert's: the ground-truth label for trajectory-level perturbations.
+  virtual bool deviating() const = 0;
+};
+
+class Env {
+ public:
+  virtual ~Env() = default;
+  virtual const TaskSpec& spec() const = 0;
+  // Rebuilds the physics world and samples the scene from `seed`; returns the first observation.
+  virtual StepResult reset(uint64_t seed) = 0;
+  // Applies one action (clipped to [-1, 1]) and simulates one control period.
+  virtual StepResult step(const VecD& action) = 0;
+  // Expert for the current episode; `perturbation` 0 is the clean expert, otherwise a
+  // PerturbationType::number of this task. `rng` drives any randomness the variant needs.
+  virtual std::unique_ptr<Expert> make_expert(int perturbation, Rng& rng) = 0;
+  // Digest-friendly raw state (all body poses and joint values), for determinism tests.
+  virtual std::vector<double> state_vector() const = 0;
+};
+
+// Registry entry, as in Bullet's example browser: a new task is one file plus one line
+// in envs/registry.cpp.
+struct TaskEntry {
+  std::string name;
+  std::string description;
+  std::unique_ptr<Env> (*factory)();
+};
+
+const std::vector<TaskEntry>& task_registry();
+// Throws Error naming the unknown task and the nearest registered name.
+std::unique_ptr<Env> make_env(const std::string& name);
+const TaskSpec& task_spec(const std::string& name);
+
+}  // namespace dspbench

@@ -1,0 +1,22 @@
+include(GoogleTest)
+# One test executable per source folder; files named *_test.cpp are unit tests,
+# *_paper_test.cpp and *_nightly_test.cpp carry those labels instead.
+set(_lib_core dspbench_core)
+set(_lib_nn dspbench_nn)
+set(_lib_envs dspbench_envs)
+set(_lib_dsp dspbench_dsp)
+set(_lib_baselines dspbench_baselines)
+set(_lib_report dspbench_report)
+set(_lib_benchmark dspbench_harness)
+foreach(dir core nn envs dsp baselines benchmark report)
+  file(GLOB _unit CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  list(FILTER _unit EXCLUDE REGEX ".*_(paper|nightly)_test\\.cpp$")
+  if(_unit)
+    add_executable(${dir}_tests ${_unit})
+    target_link_libraries(${dir}_tests PRIVATE dspbench_warnings ${_lib_${dir}} GTest::gtest_main)
+    target_compile_definitions(${dir}_tests PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      DSPBENCH_BINARY="$<TARGET_FILE:dspbench>")
+    add_dependencies(${dir}_tests dspbench)
+    gtest_discover_tests(${dir}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  endif()
+endforeach()
