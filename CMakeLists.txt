@@ -52,7 +52,10 @@ configure_file(core/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/core/build_i
 # One static library per concern; sources are globbed so a new task or method is one file.
 function(dspbench_library name dir)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
-  add_library(${name} STATIC ${_srcs})
+  # A folder may still be empty while it is being written; keep the target valid.
+  set(_anchor ${CMAKE_BINARY_DIR}/generated/anchor_${name}.cpp)
+  file(WRITE ${_anchor} "// keeps ${name} non-empty\n")
+  add_library(${name} STATIC ${_srcs} ${_anchor})
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
   target_link_libraries(${name} PRIVATE dspbench_warnings PUBLIC ${ARGN})
 endfunction()
@@ -61,12 +64,13 @@ dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json t
 target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
 dspbench_library(dspbench_nn nn dspbench_core)
 dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
-dspbench_library(dspbench_dsp dsp dspbench_nn dspbench_envs)
+dspbench_library(dspbench_thresholds dsp/thresholds dspbench_core)
+dspbench_library(dspbench_dsp dsp dspbench_nn dspbench_thresholds)
 dspbench_library(dspbench_baselines baselines dspbench_nn dspbench_dsp)
 dspbench_library(dspbench_report report dspbench_core)
 file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/*.cpp)
 list(FILTER _bench_srcs EXCLUDE REGEX ".*/(main|micro)\\.cpp$")
-add_library(dspbench_harness STATIC ${_bench_srcs})
+add_library(dspbench_harness STATIC ${_bench_srcs} ${CMAKE_BINARY_DIR}/generated/anchor_dspbench_core.cpp)
 target_include_directories(dspbench_harness PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
   PUBLIC dspbench_dsp dspbench_baselines dspbench_report Threads::Threads)
