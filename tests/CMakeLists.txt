@@ -18,7 +18,9 @@ foreach(dir core nn envs dsp dsp/thresholds baselines benchmark report)
     target_link_libraries(${_exe}_tests PRIVATE dspbench_warnings ${_lib_${dir}} GTest::gtest_main)
     target_compile_definitions(${_exe}_tests PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       DSPBENCH_BINARY="$<TARGET_FILE:dspbench>")
-    add_dependencies(${_exe}_tests dspbench)
+    if(dir STREQUAL "benchmark")
+      add_dependencies(${_exe}_tests dspbench)  # CLI tests run the real executable
+    endif()
     gtest_discover_tests(${_exe}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
