@@ -64,6 +64,7 @@ dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json t
 target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
 dspbench_library(dspbench_nn nn dspbench_core)
 dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
+dspbench_library(dspbench_data data dspbench_envs)
 dspbench_library(dspbench_thresholds dsp/thresholds dspbench_core)
 dspbench_library(dspbench_dsp dsp dspbench_nn dspbench_thresholds)
 dspbench_library(dspbench_baselines baselines dspbench_nn dspbench_dsp)
@@ -73,7 +74,7 @@ list(FILTER _bench_srcs EXCLUDE REGEX ".*/(main|micro)\\.cpp$")
 add_library(dspbench_harness STATIC ${_bench_srcs} ${CMAKE_BINARY_DIR}/generated/anchor_dspbench_core.cpp)
 target_include_directories(dspbench_harness PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
-  PUBLIC dspbench_dsp dspbench_baselines dspbench_report Threads::Threads)
+  PUBLIC dspbench_data dspbench_dsp dspbench_baselines dspbench_report Threads::Threads)
 
 add_executable(dspbench benchmark/main.cpp)
 target_link_libraries(dspbench PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)

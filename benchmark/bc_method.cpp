@@ -1,0 +1,79 @@
+// BC: MLP regression of the (normalised) actions, trained on everything it is given.
+#include <cmath>
+#include <memory>
+
+#include "baselines/bc_model.hpp"
+#include "benchmark/batch_sampler.hpp"
+#include "core/error.hpp"
+#include "core/method.hpp"
+#include "core/rng.hpp"
+
+namespace dspbench {
+
+namespace {
+
+using baselines::BcModel;
+using baselines::BcOptions;
+
+class BcPolicy : public Policy {
+ public:
+  BcPolicy(std::unique_ptr<BcModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
+      : model_(std::move(model)), in_(std::move(in)), out_(std::move(out)) {}
+  void act(const MatRM& inputs, MatRM& actions, Rng&) override {
+    scratch_ = inputs;
+    in_.normalize(scratch_);
+    model_->predict(scratch_, actions);
+    out_.unnormalize(actions);
+  }
+
+ private:
+  std::unique_ptr<BcModel> model_;
+  MinMaxNormalizer in_, out_;
+  MatRM scratch_;
+};
+
+class BehaviourCloning : public Method {
+ public:
+  std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
+                                const TrainOptions&, Rng& rng, TrainOutcome& outcome) override {
+    const Dataset mix = clean.concatenated(perturbed);
+    DSP_DEMAND(mix.size() > 0, "bc: no training data (clean and perturbed sets are both empty)");
+    const MinMaxNormalizer input_norm = MinMaxNormalizer::fit(mix.inputs);
+    const MinMaxNormalizer action_norm = MinMaxNormalizer::fit(mix.actions);
+    const MatRM inputs = input_norm.normalized(mix.inputs);
+    const MatRM actions = action_norm.normalized(mix.actions);
+
+    BcOptions options;
+    options.obs_dim = mix.input_dim();
+    options.act_dim = mix.act_dim();
+    options.hidden_dim = profile.hidden_dim;
+    options.lr = static_cast<float>(profile.bc_lr);
+    for (const auto& [k, v] : baselines::option_pairs(options)) outcome.options.emplace_back("bc." + k, v);
+    outcome.options.emplace_back("normalization", "minmax[-1,1] fitted on D+D~ (inputs and actions)");
+    outcome.options.emplace_back("batching", "uniform with replacement");
+
+    Rng init_rng = rng.child("init");
+    auto model = std::make_unique<BcModel>(options, profile.batch_size, init_rng);
+    BatchSampler sampler(inputs, actions, mix.perturbed, mix.from_perturbed, profile.batch_size);
+    Rng train_rng = rng.child("train");
+    for (int s = 0; s < profile.bc_steps; ++s) {
+      sampler.draw(train_rng);
+      const float loss = model->train_step(sampler.inputs(), sampler.actions(), train_rng);
+      outcome.final_loss = loss;
+      ++outcome.steps;
+      if (!std::isfinite(loss)) {
+        outcome.diverged = true;
+        outcome.diverged_at_step = s + 1;
+        outcome.divergence_cause = "non-finite loss";
+        break;
+      }
+    }
+    return std::make_unique<BcPolicy>(std::move(model), input_norm, action_norm);
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Method> make_bc_method() { return std::make_unique<BehaviourCloning>(); }
+
+}  // namespace dspbench

@@ -1,0 +1,179 @@
+#include "benchmark/cell.hpp"
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "data/action_noise.hpp"
+#include "data/demonstrations.hpp"
+#include "benchmark/evaluator.hpp"
+#include "dsp/thresholds/thresholds.hpp"
+#include "envs/env.hpp"
+
+namespace dspbench {
+
+namespace {
+constexpr const char* kResultFormat = "dspbench-result-1";
+
+std::string fixed(double x, int digits = 6) {
+  if (std::isnan(x)) return "";  // an undefined ratio is an empty field, not a made-up number
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(digits);
+  out << x;
+  return out.str();
+}
+
+bool has_filter(const std::string& method) { return method == "dsp"; }
+}  // namespace
+
+void CellConfig::validate() const {
+  task_spec(task);  // throws with a suggestion
+  make_method(method);
+  DSP_DEMAND(clean >= 0, "--clean must not be negative, got " << clean);
+  DSP_DEMAND(perturbed >= 0, "--perturbed must not be negative, got " << perturbed);
+  DSP_DEMAND(clean + perturbed > 0, "--clean and --perturbed are both 0: there is nothing to train on");
+  if (perturbed > 0) {
+    DSP_DEMAND(noise != "none", "--perturbed " << perturbed << " needs --noise (one of gaussian, uniform, poisson, type1, type2, type3)");
+    bool known = false;
+    for (const auto& n : noise_names()) known = known || n == noise;
+    DSP_DEMAND(known, unknown_name_message("noise", noise, noise_names()));
+  }
+  if (has_filter(method)) {
+    thresholds::find_threshold(threshold);
+    DSP_DEMAND(mode == "online" || mode == "offline", "unknown mode '" << mode << "' (known: online, offline)");
+    DSP_DEMAND(clean > 0, "dsp needs clean demonstrations for stage 1: --clean must be positive");
+  }
+}
+
+KeyValues CellConfig::identity() const {
+  const bool filtered = has_filter(method);
+  return {{"task", task},
+          {"method", method},
+          {"clean", std::to_string(clean)},
+          {"perturbed", std::to_string(perturbed)},
+          {"noise", perturbed > 0 ? noise : "none"},
+          {"threshold", filtered ? threshold : "none"},
+          {"mode", filtered ? mode : "none"},
+          {"seed", std::to_string(seed)}};
+}
+
+std::string ResultRow::get(const std::string& name) const {
+  for (const auto& [k, v] : columns)
+    if (k == name) return v;
+  DSP_DEMAND(false, "result row has no column '" << name << "'");
+  return {};
+}
+
+std::string cell_key(const CellConfig& config, const Profile& profile) {
+  KeyValues all = config.identity();
+  all.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
+  for (const auto& kv : profile.describe()) all.push_back(kv);
+  for (const auto& kv : build_provenance()) all.push_back(kv);
+  return hex_digest(canonical_text(all));
+}
+
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads) {
+  config.validate();
+  const auto started = std::chrono::steady_clock::now();
+  Eigen::setNbThreads(1);  // GEMMs stay single-threaded: bit-identical results for any --threads
+
+  DemoOptions demo;
+  demo.task = config.task;
+  demo.clean_episodes = config.clean;
+  demo.perturbed_episodes = config.perturbed;
+  demo.noise = config.perturbed > 0 ? config.noise : "none";
+  demo.perturb_share = profile.perturb_share;
+  demo.seed = config.seed;
+  demo.threads = threads;
+  const DemoSet demos = generate_demonstrations(demo);
+
+  TrainOptions train_options;
+  train_options.threshold = config.threshold;
+  train_options.mode = config.mode;
+  train_options.filter_clean = config.filter_clean;
+  Rng method_rng(derive_seed(config.seed, "method"));
+  TrainOutcome outcome;
+  auto policy = make_method(config.method)->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
+
+  EvalResult eval;
+  if (!outcome.diverged) {
+    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
+    eval = evaluate_policy(config.task, *policy, profile.eval_episodes, config.seed, threads, policy_rng);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  CellRun run;
+  KeyValues& c = run.row.columns;
+  c = config.identity();
+  const bool failed = outcome.diverged;
+  c.emplace_back("success_rate", fixed(failed ? 0.0 : eval.success_rate(), 4));
+  c.emplace_back("status", failed ? "failed" : "ok");
+  c.emplace_back("failure", failed ? outcome.divergence_cause + " at step " + std::to_string(outcome.diverged_at_step) : "");
+  c.emplace_back("eval_episodes", std::to_string(profile.eval_episodes));
+  c.emplace_back("successes", std::to_string(eval.successes));
+  c.emplace_back("non_finite_episodes", std::to_string(eval.non_finite_episodes));
+  c.emplace_back("mean_return", fixed(eval.mean_return, 4));
+  c.emplace_back("final_loss", fixed(outcome.final_loss, 6));
+  c.emplace_back("train_steps", std::to_string(outcome.steps));
+  const bool filtered = outcome.has_filter && !outcome.filter_log.empty();
+  const FilterMetrics& f = outcome.final_filter;
+  c.emplace_back("filter_recall", filtered ? fixed(f.recall, 4) : "");
+  c.emplace_back("filter_accuracy", filtered ? fixed(f.accuracy, 4) : "");
+  c.emplace_back("filter_precision", filtered ? fixed(f.precision, 4) : "");
+  c.emplace_back("filter_kept_fraction", filtered ? fixed(f.kept_fraction, 4) : "");
+  c.emplace_back("filter_threshold", filtered ? fixed(f.threshold, 6) : "");
+  c.emplace_back("demo_clean_transitions", std::to_string(demos.clean.size()));
+  c.emplace_back("demo_clean_attempts", std::to_string(demos.clean_attempts));
+  c.emplace_back("demo_perturbed_transitions", std::to_string(demos.perturbed.size()));
+  c.emplace_back("demo_perturbed_labelled", std::to_string(demos.perturbed.perturbed_count()));
+  c.emplace_back("demo_perturbed_episode_success", fixed(demos.perturbed_success_rate, 4));
+  c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
+  c.emplace_back("wall_seconds", fixed(wall, 2));
+  c.emplace_back("config_hash", cell_key(config, profile));
+  for (const auto& kv : profile.describe()) c.push_back(kv);
+  std::string options;
+  for (const auto& [k, v] : outcome.options) options += k + "=" + v + ";";
+  c.emplace_back("method_options", options);
+  for (const auto& kv : build_provenance()) c.push_back(kv);
+  c.emplace_back("format", kResultFormat);
+  run.filter_log = outcome.filter_log;
+  return run;
+}
+
+std::string csv_escape(const std::string& field) {
+  if (field.find_first_of(",\"\n") == std::string::npos) return field;
+  std::string out = "\"";
+  for (char ch : field) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+std::string to_csv(const std::vector<ResultRow>& rows) {
+  DSP_DEMAND(!rows.empty(), "no result rows to write");
+  std::string out;
+  for (size_t i = 0; i < rows[0].columns.size(); ++i) out += (i ? "," : "") + csv_escape(rows[0].columns[i].first);
+  out += "\n";
+  for (const auto& row : rows) {
+    for (size_t i = 0; i < row.columns.size(); ++i) out += (i ? "," : "") + csv_escape(row.columns[i].second);
+    out += "\n";
+  }
+  return out;
+}
+
+std::string filter_log_csv(const std::vector<FilterMetrics>& log) {
+  std::ostringstream out;
+  out << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
+  for (const auto& m : log)
+    out << m.step << "," << m.seen << "," << m.perturbed_seen << "," << m.dropped << "," << m.perturbed_dropped << ","
+        << fixed(m.recall, 4) << "," << fixed(m.accuracy, 4) << "," << fixed(m.precision, 4) << ","
+        << fixed(m.kept_fraction, 4) << "," << fixed(m.threshold, 6) << "\n";
+  return out.str();
+}
+
+}  // namespace dspbench

@@ -1,0 +1,53 @@
+// One cell of the grid: generate data → train → evaluate → one result row.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/method.hpp"
+#include "core/profile.hpp"
+#include "core/provenance.hpp"
+
+namespace dspbench {
+
+struct CellConfig {
+  std::string task;
+  std::string method;
+  int clean = 0;
+  int perturbed = 0;
+  std::string noise = "none";
+  std::string threshold = "mean";  // recorded as "none" for methods without a filter
+  std::string mode = "online";
+  bool filter_clean = true;
+  uint64_t seed = 1;
+
+  // Checks names and counts; throws Error naming the offending flag.
+  void validate() const;
+  // The columns that identify the cell, in the result file's order.
+  KeyValues identity() const;
+};
+
+// An ordered row of named values; the CSV header is the list of names.
+struct ResultRow {
+  KeyValues columns;
+  std::string get(const std::string& name) const;
+};
+
+struct CellRun {
+  ResultRow row;
+  std::vector<FilterMetrics> filter_log;
+};
+
+// A pure function of (config, profile, code version), apart from the wall_seconds column.
+// A diverging run is returned as a row with status "failed" and the cause, never dropped.
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads);
+
+// Hash of everything that determines the row (config, profile, code version).
+std::string cell_key(const CellConfig& config, const Profile& profile);
+
+std::string to_csv(const std::vector<ResultRow>& rows);
+std::string filter_log_csv(const std::vector<FilterMetrics>& log);
+std::string csv_escape(const std::string& field);
+
+}  // namespace dspbench

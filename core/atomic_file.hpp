@@ -1,0 +1,17 @@
+// Files are written whole or not at all: a temporary beside the target, fsync, rename,
+// fsync of the directory. A crash (or kill -9) leaves either the old file or the new one.
+#pragma once
+
+#include <string>
+
+namespace dspbench {
+
+// Throws Error naming the path (and the OS reason) when the file cannot be written.
+void write_file_atomically(const std::string& path, const std::string& content);
+// Reads a whole file; throws Error naming the path when it is missing or unreadable.
+std::string read_file(const std::string& path);
+bool file_exists(const std::string& path);
+// Creates a directory and its parents; throws Error naming it when that fails.
+void make_directories(const std::string& path);
+
+}  // namespace dspbench

@@ -1,0 +1,74 @@
+#include "core/dataset.hpp"
+
+#include <algorithm>
+
+#include "core/error.hpp"
+
+namespace dspbench {
+
+int Dataset::perturbed_count() const {
+  return static_cast<int>(std::count(perturbed.begin(), perturbed.end(), uint8_t{1}));
+}
+
+Dataset Dataset::select(const std::vector<uint8_t>& keep) const {
+  DSP_DEMAND(keep.size() == static_cast<size_t>(size()), "select: mask has " << keep.size() << " entries for "
+                                                                              << size() << " transitions");
+  const int n = static_cast<int>(std::count(keep.begin(), keep.end(), uint8_t{1}));
+  Dataset out;
+  out.inputs.resize(n, input_dim());
+  out.actions.resize(n, act_dim());
+  out.episodes = episodes;
+  int row = 0;
+  for (int i = 0; i < size(); ++i) {
+    if (!keep[i]) continue;
+    out.inputs.row(row) = inputs.row(i);
+    out.actions.row(row) = actions.row(i);
+    out.perturbed.push_back(perturbed[i]);
+    out.from_perturbed.push_back(from_perturbed[i]);
+    out.episode.push_back(episode[i]);
+    ++row;
+  }
+  return out;
+}
+
+Dataset Dataset::concatenated(const Dataset& other) const {
+  if (size() == 0) return other;
+  if (other.size() == 0) return *this;
+  DSP_DEMAND(other.input_dim() == input_dim() && other.act_dim() == act_dim(),
+             "cannot concatenate datasets of different shapes");
+  Dataset out;
+  out.inputs.resize(size() + other.size(), input_dim());
+  out.inputs << inputs, other.inputs;
+  out.actions.resize(size() + other.size(), act_dim());
+  out.actions << actions, other.actions;
+  out.perturbed = perturbed;
+  out.perturbed.insert(out.perturbed.end(), other.perturbed.begin(), other.perturbed.end());
+  out.from_perturbed = from_perturbed;
+  out.from_perturbed.insert(out.from_perturbed.end(), other.from_perturbed.begin(), other.from_perturbed.end());
+  out.episode = episode;
+  for (int e : other.episode) out.episode.push_back(e + episodes);
+  out.episodes = episodes + other.episodes;
+  return out;
+}
+
+MinMaxNormalizer MinMaxNormalizer::fit(const MatRM& data) {
+  DSP_DEMAND(data.rows() > 0, "cannot fit a normalizer on an empty dataset");
+  MinMaxNormalizer n;
+  n.low = data.colwise().minCoeff().transpose();
+  n.range = (data.colwise().maxCoeff().transpose() - n.low);
+  for (int j = 0; j < n.range.size(); ++j)
+    if (n.range[j] < 1e-6f) n.range[j] = 1.0f;
+  return n;
+}
+
+void MinMaxNormalizer::normalize(MatRM& data) const {
+  for (int i = 0; i < data.rows(); ++i)
+    data.row(i) = (2.0f * (data.row(i) - low.transpose()).array() / range.transpose().array() - 1.0f).matrix();
+}
+
+void MinMaxNormalizer::unnormalize(MatRM& data) const {
+  for (int i = 0; i < data.rows(); ++i)
+    data.row(i) = ((data.row(i).array() + 1.0f) * 0.5f * range.transpose().array() + low.transpose().array()).matrix();
+}
+
+}  // namespace dspbench

@@ -1,0 +1,41 @@
+// A profile is data, not a code path: how long to train, how many seeds and evaluation
+// episodes. profiles/<name>.toml holds each; `--profile` takes a name or a path.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/provenance.hpp"
+
+namespace dspbench {
+
+struct Profile {
+  std::string name;
+  std::string description;
+  std::vector<uint64_t> seeds = {1, 2, 3, 4, 5};
+  int eval_episodes = 50;
+  int batch_size = 256;
+  int bc_steps = 100000;
+  int dp_steps = 100000;
+  int dsp_stage1_steps = 50000;
+  int dsp_stage2_steps = 50000;
+  int filter_log_every = 1000;   // stage-2 steps between filter-metric rows
+  double perturb_share = 0.2;    // share of steps of a perturbed episode that get action noise
+  int hidden_dim = 512;          // the paper's width; smaller only in the smoke profile
+  int emb_dim = 128;
+  std::string schedule = "cosine";  // CleanDiffuser's default VP schedule
+  double ema_rate = 0.995;          // CleanDiffuser's default
+  double bc_lr = 1e-3;
+
+  KeyValues describe() const;
+};
+
+// Loads a profile by name (from the profiles directory) or by path (anything ending in .toml).
+// Errors name the file and the offending key; unknown keys are rejected.
+Profile load_profile(const std::string& name_or_path);
+Profile parse_profile(const std::string& toml_text, const std::string& source_name);
+std::vector<std::string> profile_names();
+std::string profiles_directory();
+
+}  // namespace dspbench

@@ -1,0 +1,172 @@
+#include "data/demonstrations.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "core/error.hpp"
+#include "core/parallel.hpp"
+#include "core/provenance.hpp"
+#include "core/rng.hpp"
+#include "data/action_noise.hpp"
+#include "envs/env.hpp"
+
+namespace dspbench {
+
+namespace {
+
+struct Episode {
+  MatRM inputs, actions;
+  std::vector<uint8_t> perturbed;
+  bool success_any = false;
+  bool success_final = false;
+};
+
+VecD clipped(const VecD& a) { return a.cwiseMax(-1.0).cwiseMin(1.0); }
+
+// One rollout of the expert. Action noise (if any) is added on `noisy_steps` only; the executed
+// (noisy, clipped) action is recorded, so later observations follow from it.
+Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNoise* noise, double share) {
+  const TaskSpec& spec = env.spec();
+  Rng rng(derive_seed(env_seed, "episode"));
+  StepResult state = env.reset(env_seed);
+  Rng expert_rng = rng.child("expert");
+  auto expert = env.make_expert(perturbation, expert_rng);
+
+  std::vector<uint8_t> noisy_step(spec.horizon, 0);
+  if (noise) {
+    const int count = static_cast<int>(std::lround(share * spec.horizon));
+    std::vector<int> order(spec.horizon);
+    std::iota(order.begin(), order.end(), 0);
+    Rng pick = rng.child("noisy-steps");
+    for (int i = 0; i < count; ++i) std::swap(order[i], order[i + pick.below(spec.horizon - i)]);
+    for (int i = 0; i < count; ++i) noisy_step[order[i]] = 1;
+  }
+  Rng noise_rng = rng.child("noise");
+
+  Episode ep;
+  ep.inputs.resize(spec.horizon, spec.policy_input_dim());
+  ep.actions.resize(spec.horizon, spec.act_dim);
+  ep.perturbed.assign(spec.horizon, 0);
+  for (int t = 0; t < spec.horizon; ++t) {
+    for (int j = 0; j < spec.obs_dim; ++j) ep.inputs(t, j) = static_cast<float>(state.observation[j]);
+    for (int j = 0; j < spec.goal_dim; ++j) ep.inputs(t, spec.obs_dim + j) = static_cast<float>(state.desired_goal[j]);
+    const VecD clean_action = clipped(expert->act());
+    VecD action = clean_action;
+    bool deviates = expert->deviating();
+    if (noise && noisy_step[t]) {
+      noise->perturb(action, noise_rng);
+      action = clipped(action);
+      deviates = deviates || (action.array() != clean_action.array()).any();
+    }
+    ep.perturbed[t] = deviates ? 1 : 0;
+    for (int j = 0; j < spec.act_dim; ++j) ep.actions(t, j) = static_cast<float>(action[j]);
+    state = env.step(action);
+    if (!state.finite) break;
+    ep.success_any = ep.success_any || state.success;
+    ep.success_final = state.success;
+  }
+  if (!state.finite) ep.success_final = ep.success_any = false;
+  return ep;
+}
+
+Dataset to_dataset(const std::vector<Episode>& episodes, bool from_perturbed, int input_dim, int act_dim) {
+  Dataset d;
+  int rows = 0;
+  for (const auto& e : episodes) rows += static_cast<int>(e.inputs.rows());
+  d.inputs.resize(rows, input_dim);
+  d.actions.resize(rows, act_dim);
+  int row = 0;
+  for (size_t k = 0; k < episodes.size(); ++k) {
+    const auto& e = episodes[k];
+    d.inputs.middleRows(row, e.inputs.rows()) = e.inputs;
+    d.actions.middleRows(row, e.actions.rows()) = e.actions;
+    for (int t = 0; t < e.inputs.rows(); ++t) {
+      d.perturbed.push_back(e.perturbed[t]);
+      d.from_perturbed.push_back(from_perturbed ? 1 : 0);
+      d.episode.push_back(static_cast<int32_t>(k));
+    }
+    row += static_cast<int>(e.inputs.rows());
+  }
+  d.episodes = static_cast<int>(episodes.size());
+  return d;
+}
+
+}  // namespace
+
+uint64_t episode_seed(uint64_t seed, const std::string& stream, uint64_t index) {
+  return Rng(derive_seed(seed, stream)).child(index).next_u64();
+}
+
+DemoSet generate_demonstrations(const DemoOptions& o) {
+  DSP_DEMAND(o.clean_episodes >= 0, "the number of clean episodes must not be negative, got " << o.clean_episodes);
+  DSP_DEMAND(o.perturbed_episodes >= 0, "the number of perturbed episodes must not be negative, got "
+                                            << o.perturbed_episodes);
+  const TaskSpec spec = task_spec(o.task);
+  const bool trajectory = trajectory_type(o.noise) != 0;
+  if (o.perturbed_episodes > 0) {
+    DSP_DEMAND(o.noise != "none", "perturbed episodes need a noise type (--noise)");
+    DSP_DEMAND(trajectory || is_action_noise(o.noise), unknown_name_message("noise", o.noise, noise_names()));
+    if (trajectory) {
+      const int type = trajectory_type(o.noise);
+      const bool known = std::any_of(spec.perturbations.begin(), spec.perturbations.end(),
+                                     [&](const PerturbationType& p) { return p.number == type; });
+      DSP_DEMAND(known, "task " << spec.name << " has no trajectory-level perturbation type " << type);
+    }
+  }
+  DemoSet out;
+
+  // Clean set: attempt k always uses the same scene; run attempts in parallel chunks and keep
+  // the first successes in attempt order, so the set does not depend on the thread count.
+  std::vector<Episode> kept;
+  const int max_attempts = std::max(1, o.clean_episodes * o.max_attempts_per_episode);
+  int attempts = 0;
+  while (static_cast<int>(kept.size()) < o.clean_episodes) {
+    DSP_DEMAND(attempts < max_attempts, "the " << spec.name << " expert succeeded in only " << kept.size() << " of "
+                                               << attempts << " episodes; cannot collect " << o.clean_episodes);
+    const int chunk = std::min(max_attempts - attempts,
+                               std::max(o.threads, o.clean_episodes - static_cast<int>(kept.size())));
+    std::vector<Episode> batch(chunk);
+    parallel_for(chunk, o.threads, [&](int i) {
+      auto env = make_env(o.task);
+      batch[i] = roll_out(*env, episode_seed(o.seed, "demo.clean", attempts + i), 0, nullptr, 0.0);
+    });
+    for (auto& e : batch) {
+      ++attempts;
+      if (e.success_any) kept.push_back(std::move(e));
+      if (static_cast<int>(kept.size()) == o.clean_episodes) break;
+    }
+  }
+  out.clean_attempts = attempts;
+  out.clean = to_dataset(kept, false, spec.policy_input_dim(), spec.act_dim);
+
+  std::vector<Episode> noisy(o.perturbed_episodes);
+  if (o.perturbed_episodes > 0) {
+    const ActionNoise noise = trajectory ? ActionNoise{} : make_action_noise(o.noise);
+    const int type = trajectory_type(o.noise);
+    parallel_for(o.perturbed_episodes, o.threads, [&](int i) {
+      auto env = make_env(o.task);
+      noisy[i] = roll_out(*env, episode_seed(o.seed, "demo.perturbed", i), type, trajectory ? nullptr : &noise,
+                          o.perturb_share);
+    });
+    int successes = 0;
+    for (const auto& e : noisy) successes += e.success_final ? 1 : 0;
+    out.perturbed_success_rate = double(successes) / o.perturbed_episodes;
+  }
+  out.perturbed = to_dataset(noisy, true, spec.policy_input_dim(), spec.act_dim);
+  return out;
+}
+
+ExpertStats evaluate_expert(const std::string& task, int episodes, uint64_t seed, int perturbation, int threads) {
+  DSP_DEMAND(episodes > 0, "--episodes must be positive, got " << episodes);
+  std::vector<uint8_t> success(episodes, 0);
+  parallel_for(episodes, threads, [&](int i) {
+    auto env = make_env(task);
+    success[i] = roll_out(*env, episode_seed(seed, "expert", i), perturbation, nullptr, 0.0).success_final;
+  });
+  ExpertStats stats;
+  stats.episodes = episodes;
+  stats.successes = static_cast<int>(std::count(success.begin(), success.end(), uint8_t{1}));
+  return stats;
+}
+
+}  // namespace dspbench

@@ -1,0 +1,46 @@
+// task spec → episode state → labelled transitions → dataset.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "core/dataset.hpp"
+
+namespace dspbench {
+
+struct DemoOptions {
+  std::string task;
+  int clean_episodes = 0;
+  int perturbed_episodes = 0;
+  // "none", an action-level noise ("gaussian", "uniform", "poisson") or "type1".."type3".
+  std::string noise = "none";
+  double perturb_share = 0.2;  // share of the steps of a perturbed episode that get action noise
+  uint64_t seed = 1;
+  int threads = 1;
+  // Clean episodes that fail are discarded (as SurRoL does); give up after this many tries per kept one.
+  int max_attempts_per_episode = 20;
+};
+
+struct DemoSet {
+  Dataset clean;       // D: successful clean-expert episodes
+  Dataset perturbed;   // D̃: perturbed episodes, kept whatever their outcome
+  int clean_attempts = 0;
+  double perturbed_success_rate = 0;  // share of D̃ episodes successful at their final step
+};
+
+// Deterministic in `seed` whatever `threads` is.
+DemoSet generate_demonstrations(const DemoOptions& options);
+
+// Seed of the i-th environment episode of a named stream ("demo.clean", "demo.perturbed", "eval").
+// Streams use disjoint derivations, so evaluation scenes never repeat demonstration scenes.
+uint64_t episode_seed(uint64_t seed, const std::string& stream, uint64_t index);
+
+struct ExpertStats {
+  int episodes = 0;
+  int successes = 0;     // successful at the final step (DEX's rule)
+  double success_rate() const { return episodes ? double(successes) / episodes : 0.0; }
+};
+// Rolls out the (possibly perturbed) scripted expert, as `dspbench expert` does.
+ExpertStats evaluate_expert(const std::string& task, int episodes, uint64_t seed, int perturbation, int threads);
+
+}  // namespace dspbench
