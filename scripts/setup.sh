@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The two commands of the README, in one script.
+#   scripts/setup.sh            install what is missing, build Release, run the paper's tables
+#                               on the default profile (DSPBENCH_PROFILE, default quick)
+#   scripts/setup.sh --test     install what is missing, build, run `ctest -L unit`
+# Both are idempotent: installed packages, a configured build and finished cells are skipped.
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+mode=main
+case "${1:-}" in
+  "") ;;
+  --test) mode=test ;;
+  -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
+  *) echo "setup.sh: unknown argument '$1' (use --test or nothing)" >&2; exit 2 ;;
+esac
+
+profile="${DSPBENCH_PROFILE:-quick}"
+build_dir="${DSPBENCH_BUILD_DIR:-build}"
+jobs="$(nproc)"
+
+# Every dependency is a Debian package.
+required=(cmake g++ make git pkg-config libbullet-dev libeigen3-dev libgtest-dev libbenchmark-dev
+          libcli11-dev libfccp-dev nlohmann-json3-dev libtomlplusplus-dev)
+optional=(gnuplot-nox)
+
+is_installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
+
+missing=()
+for p in "${required[@]}"; do is_installed "$p" || missing+=("$p"); done
+missing_optional=()
+for p in "${optional[@]}"; do is_installed "$p" || missing_optional+=("$p"); done
+if [ ${#missing[@]} -gt 0 ] || [ ${#missing_optional[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]} ${missing_optional[*]}"
+  as_root apt-get update -qq
+  if [ ${#missing[@]} -gt 0 ]; then
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+  if [ ${#missing_optional[@]} -gt 0 ]; then
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing_optional[@]}" \
+      || echo "setup: optional ${missing_optional[*]} not installed; figures will be skipped"
+  fi
+else
+  echo "setup: all Debian packages present"
+fi
+
+if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDSPBENCH_PROFILE="$profile"
+fi
+cmake --build "$build_dir" -j "$jobs"
+
+if [ "$mode" = test ]; then
+  ctest --test-dir "$build_dir" -L unit --output-on-failure -j "$jobs"
+else
+  results="results/$profile"
+  "$build_dir/dspbench" sweep --grid paper --profile "$profile" --results "$results" --jobs "$jobs"
+  echo "setup: tables are in $results/tables/ (CSV and LaTeX); every row is in $results/results.csv"
+fi

@@ -1,0 +1,107 @@
+#include "data/demonstrations.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/error.hpp"
+#include "envs/env.hpp"
+
+namespace dspbench {
+namespace {
+
+DemoOptions needle_reach(int clean, int perturbed, const std::string& noise, int threads = 1) {
+  DemoOptions o;
+  o.task = "NeedleReach";
+  o.clean_episodes = clean;
+  o.perturbed_episodes = perturbed;
+  o.noise = noise;
+  o.seed = 3;
+  o.threads = threads;
+  return o;
+}
+
+TEST(Demonstrations, CleanEpisodesAreFullAndUnlabelled) {
+  const DemoSet d = generate_demonstrations(needle_reach(4, 0, "none"));
+  const TaskSpec& spec = task_spec("NeedleReach");
+  EXPECT_EQ(d.clean.size(), 4 * spec.horizon);
+  EXPECT_EQ(d.clean.input_dim(), spec.obs_dim + spec.goal_dim);
+  EXPECT_EQ(d.clean.act_dim(), spec.act_dim);
+  EXPECT_EQ(d.clean.perturbed_count(), 0);
+  EXPECT_EQ(d.clean.episodes, 4);
+  EXPECT_EQ(d.perturbed.size(), 0);
+  EXPECT_LE(d.clean.actions.maxCoeff(), 1.0f);
+  EXPECT_GE(d.clean.actions.minCoeff(), -1.0f);
+}
+
+TEST(Demonstrations, PerturbedShareOfStepsIsLabelled) {
+  const DemoSet d = generate_demonstrations(needle_reach(1, 20, "gaussian"));
+  const TaskSpec& spec = task_spec("NeedleReach");
+  ASSERT_EQ(d.perturbed.size(), 20 * spec.horizon);
+  // 20% of the 50 steps get noise; a step is labelled when its executed action changed
+  // (all 5 dimensions untouched has probability 1/32).
+  const double labelled = double(d.perturbed.perturbed_count()) / d.perturbed.size();
+  EXPECT_GT(labelled, 0.17);
+  EXPECT_LE(labelled, 0.20 + 1e-9);
+  for (uint8_t f : d.perturbed.from_perturbed) EXPECT_EQ(f, 1);
+}
+
+TEST(Demonstrations, TheExecutedNoisyActionDrivesTheNextObservation) {
+  // The clean expert's action in NeedleReach zeroes dims 3-4 and max-normalises dims 0-2 to ≤ 0.3,
+  // so a recorded action outside that set can only be the noisy one that was executed.
+  const DemoSet d = generate_demonstrations(needle_reach(1, 5, "uniform"));
+  int noisy_rows = 0, checked = 0;
+  for (int i = 0; i < d.perturbed.size(); ++i) {
+    if (!d.perturbed.perturbed[i]) continue;
+    ++noisy_rows;
+    const bool off_expert = d.perturbed.actions.row(i).head(3).cwiseAbs().maxCoeff() > 0.3f + 1e-6f ||
+                            d.perturbed.actions.row(i).tail(2).cwiseAbs().maxCoeff() > 0.0f;
+    const bool last_of_episode = i + 1 == d.perturbed.size() || d.perturbed.episode[i + 1] != d.perturbed.episode[i];
+    if (off_expert && !last_of_episode) {
+      // The EEF moved by (recorded Δxyz clipped to the workspace) × 0.05 world units.
+      const Eigen::Vector3f moved = d.perturbed.inputs.row(i + 1).head(3) - d.perturbed.inputs.row(i).head(3);
+      const Eigen::Vector3f commanded = 0.05f * d.perturbed.actions.row(i).head(3);
+      EXPECT_LT((moved - commanded).norm(), 0.02f) << "row " << i;
+      ++checked;
+    }
+  }
+  EXPECT_GT(noisy_rows, 0);
+  EXPECT_GT(checked, 5);
+}
+
+TEST(Demonstrations, IndependentOfThreadCount) {
+  const DemoSet one = generate_demonstrations(needle_reach(6, 6, "poisson", 1));
+  const DemoSet two = generate_demonstrations(needle_reach(6, 6, "poisson", 2));
+  EXPECT_TRUE(one.clean.inputs == two.clean.inputs);
+  EXPECT_TRUE(one.clean.actions == two.clean.actions);
+  EXPECT_TRUE(one.perturbed.inputs == two.perturbed.inputs);
+  EXPECT_TRUE(one.perturbed.actions == two.perturbed.actions);
+  EXPECT_EQ(one.perturbed.perturbed, two.perturbed.perturbed);
+}
+
+TEST(Demonstrations, EvaluationSeedsAreDisjointFromDemonstrationSeeds) {
+  std::set<uint64_t> demo;
+  for (uint64_t i = 0; i < 2000; ++i) {
+    demo.insert(episode_seed(1, "demo.clean", i));
+    demo.insert(episode_seed(1, "demo.perturbed", i));
+  }
+  for (uint64_t i = 0; i < 2000; ++i) EXPECT_EQ(demo.count(episode_seed(1, "eval", i)), 0u);
+}
+
+TEST(Demonstrations, BadRequestsAreExplained) {
+  try {
+    generate_demonstrations(needle_reach(1, 2, "none"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "perturbed episodes need a noise type (--noise)");
+  }
+  try {
+    generate_demonstrations(needle_reach(1, 2, "type3"));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "task NeedleReach has no trajectory-level perturbation type 3");
+  }
+}
+
+}  // namespace
+}  // namespace dspbench
