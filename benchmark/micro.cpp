@@ -1,2 +1,113 @@
+// dspbench_micro: Google Benchmark cases for the hot paths.
+//   BM_Stage1Step  one DSP stage-1 training step (forward, backward, AdamW, EMA)
+//   BM_Sample5     one 5-step DDPM sampling pass over a batch
+//   BM_Stage2Step  sampling + per-sample error + mean threshold + masked update
+//   BM_EnvStep     one env step (48 physics substeps) per registered task
+// Arguments are named obs/act/threads; --benchmark_format=json adds Google Benchmark's
+// context block (date, host, CPU, build type).
 #include <benchmark/benchmark.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "dsp/diffusion_model.hpp"
+#include "dsp/thresholds/thresholds.hpp"
+#include "envs/env.hpp"
+
+namespace dspbench {
+namespace {
+
+constexpr int kBatch = 256;
+
+struct Fixture {
+  dsp::DiffusionOptions options;
+  MatRM obs, act, predicted;
+  Rng rng{1};
+  std::unique_ptr<dsp::DiffusionModel> model;
+
+  Fixture(int obs_dim, int act_dim) {
+    options.obs_dim = obs_dim;
+    options.act_dim = act_dim;
+    Rng init(2);
+    model = std::make_unique<dsp::DiffusionModel>(options, kBatch, init);
+    obs = MatRM::Random(kBatch, obs_dim);
+    act = MatRM::Random(kBatch, act_dim);
+    predicted.resize(kBatch, act_dim);
+  }
+};
+
+void set_threads(const benchmark::State& state) { Eigen::setNbThreads(static_cast<int>(state.range(2))); }
+
+void BM_Stage1Step(benchmark::State& state) {
+  set_threads(state);
+  Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  for (auto _ : state) benchmark::DoNotOptimize(f.model->train_step(f.obs, f.act, nullptr, f.rng));
+}
+
+void BM_Sample5(benchmark::State& state) {
+  set_threads(state);
+  Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  for (auto _ : state) {
+    f.model->sample(f.obs, f.predicted, f.rng, true);
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_Stage2Step(benchmark::State& state) {
+  set_threads(state);
+  Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::vector<double> errors(kBatch);
+  std::vector<float> weights(kBatch);
+  for (auto _ : state) {
+    f.model->sample(f.obs, f.predicted, f.rng, true);
+    for (int i = 0; i < kBatch; ++i) errors[i] = (f.predicted.row(i) - f.act.row(i)).squaredNorm();
+    const double gamma = thresholds::mean_threshold(errors);
+    for (int i = 0; i < kBatch; ++i) weights[i] = thresholds::keeps(errors[i], gamma) ? 1.0f : 0.0f;
+    benchmark::DoNotOptimize(f.model->train_step(f.obs, f.act, weights.data(), f.rng));
+  }
+}
+
+void network_args(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"obs", "act", "threads"});
+  b->Args({19, 5, 1})->Args({19, 5, 2})->Args({35, 10, 1})->Args({35, 10, 2});
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_Stage1Step)->Apply(network_args);
+BENCHMARK(BM_Sample5)->Apply(network_args);
+BENCHMARK(BM_Stage2Step)->Apply(network_args);
+
+void BM_EnvStep(benchmark::State& state, std::string task) {
+  auto env = make_env(task);
+  const TaskSpec& spec = env->spec();
+  Rng rng(3);
+  uint64_t episode = 0;
+  env->reset(episode);
+  auto expert = env->make_expert(0, rng);
+  int t = 0;
+  for (auto _ : state) {
+    if (t == spec.horizon) {
+      state.PauseTiming();
+      env->reset(++episode);
+      expert = env->make_expert(0, rng);
+      t = 0;
+      state.ResumeTiming();
+    }
+    benchmark::DoNotOptimize(env->step(expert->act()));
+    ++t;
+  }
+  state.counters["steps_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+const int kRegisterEnvSteps = [] {
+  for (const auto& entry : task_registry())
+    benchmark::RegisterBenchmark(("BM_EnvStep/" + entry.name).c_str(), BM_EnvStep, entry.name)
+        ->Unit(benchmark::kMicrosecond)->UseRealTime();
+  return 0;
+}();
+
+}  // namespace
+}  // namespace dspbench
+
 BENCHMARK_MAIN();
