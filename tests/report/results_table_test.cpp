@@ -1,0 +1,79 @@
+#include "report/results_table.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace dspbench::report {
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto path = std::filesystem::temp_directory_path() / ("dspbench_table_" + name);
+  write_file_atomically(path.string(), text);
+  return path.string();
+}
+
+const char* kHeader = "task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,status,extra\n";
+
+TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
+  std::string csv = kHeader;
+  // DSP on 100 clean: 5 seeds → IQM is the mean of the middle three (0.8, 0.9, 1.0).
+  for (auto [seed, score] : {std::pair{1, 0.2}, {2, 0.8}, {3, 0.9}, {4, 1.0}, {5, 1.0}})
+    csv += "NeedleReach,dsp,100,0,none,mean,online," + std::to_string(seed) + "," + std::to_string(score) + ",ok,x\n";
+  // A failed run counts as 0, not dropped.
+  csv += "NeedleReach,bc,100,0,none,none,none,1,0.9,failed,x\n";
+  csv += "NeedleReach,bc,100,0,none,none,none,2,1.0,ok,x\n";
+  const auto results = read_results(write_temp("results.csv", csv));
+  ASSERT_EQ(results.size(), 7u);
+  std::map<std::string, PaperValue> reported = {{reported_key("baselines", "NeedleReach", "DSP"), {"1.00", "0.01"}},
+                                                {reported_key("baselines", "NeedleReach", "BC"), {"1.00", "0.00"}}};
+  const auto cells = aggregate_table(needle_reach_table(), results, reported, 1, 2000);
+  ASSERT_EQ(cells.size(), 6u);
+  const AggregatedCell& bc = cells[0];
+  const AggregatedCell& dsp = cells[2];
+  EXPECT_EQ(dsp.runs, 5);
+  EXPECT_NEAR(dsp.iqm, (0.8 + 0.9 + 1.0) / 3, 1e-12);
+  EXPECT_LE(dsp.ci_low, dsp.iqm);
+  EXPECT_GE(dsp.ci_high, dsp.iqm);
+  EXPECT_TRUE(dsp.has_paper);
+  EXPECT_DOUBLE_EQ(dsp.paper, 1.0);
+  EXPECT_EQ(bc.runs, 2);
+  EXPECT_NEAR(bc.iqm, 0.5, 1e-12);  // (0 + 1) / 2: the failed seed is a 0
+  EXPECT_EQ(cells[1].runs, 0);      // no dp rows: an empty cell, printed as --
+  const std::string latex = table_latex(needle_reach_table(), cells, "test");
+  EXPECT_NE(latex.find("\\toprule"), std::string::npos);
+  EXPECT_NE(latex.find("\\textbf{0.90}"), std::string::npos) << latex;
+  EXPECT_NE(latex.find("(paper 1.00)"), std::string::npos);
+  const std::string table = table_csv(cells);
+  EXPECT_NE(table.find("DSP,NeedleReach,"), std::string::npos);
+}
+
+TEST(ResultsTable, BadFilesAreNamed) {
+  try {
+    read_results("/nonexistent/results.csv");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "cannot read results '/nonexistent/results.csv': no such file");
+  }
+  const std::string path = write_temp("bad.csv", std::string(kHeader) + "NeedleReach,dsp,1,0,none,mean,online,1,1.7,ok,x\n");
+  try {
+    read_results(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":2: success_rate 1.7 is not in [0, 1]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ResultsTable, ReadsThePapersNumbers) {
+  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
+  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const auto reported = read_reported(path);
+  EXPECT_EQ(reported.at(reported_key("noise_types", "NeedleReach", "Gaussian/Perturbed")).value, "0.96");
+  EXPECT_EQ(reported.at(reported_key("mixes", "NeedleReach", "Action/(25,25)/Perturbed")).value, "0.10");
+}
+
+}  // namespace
+}  // namespace dspbench::report
