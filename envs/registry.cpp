@@ -1,0 +1,78 @@
+#include <algorithm>
+#include <cctype>
+#include <mutex>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "envs/env.hpp"
+#include "envs/tasks.hpp"
+
+namespace dspbench {
+namespace {
+
+// Levenshtein distance, case-insensitive, so "needlereach" and "NeedleReech" both find the task.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+const TaskEntry& find_task(const std::string& name) {
+  const auto& registry = task_registry();
+  for (const TaskEntry& entry : registry) {
+    if (entry.name == name) return entry;
+  }
+  const TaskEntry* nearest = nullptr;
+  size_t best = 0;
+  std::ostringstream known;
+  for (const TaskEntry& entry : registry) {
+    const size_t d = edit_distance(name, entry.name);
+    if (!nearest || d < best) {
+      nearest = &entry;
+      best = d;
+    }
+    known << (&entry == &registry.front() ? "" : ", ") << entry.name;
+  }
+  DSP_DEMAND(false, "unknown task '" << name << "'; did you mean '" << (nearest ? nearest->name : "")
+                                     << "'? (known: " << known.str() << ")");
+  return registry.front();  // unreachable
+}
+
+}  // namespace
+
+const std::vector<TaskEntry>& task_registry() {
+  static const std::vector<TaskEntry> registry = [] {
+    std::vector<TaskEntry> r;
+    r.push_back({"NeedleReach", "PSM tip reaches 2.5 cm above a needle on a tray pad", &make_needle_reach});
+    return r;
+  }();
+  return registry;
+}
+
+std::unique_ptr<Env> make_env(const std::string& name) { return find_task(name).factory(); }
+
+const TaskSpec& task_spec(const std::string& name) {
+  // Specs are static per task class; building a throwaway env is cheap (no world until reset).
+  static std::mutex mutex;
+  static std::vector<std::pair<std::string, std::unique_ptr<Env>>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const TaskEntry& entry = find_task(name);
+  for (const auto& [cached_name, env] : cache) {
+    if (cached_name == entry.name) return env->spec();
+  }
+  cache.emplace_back(entry.name, entry.factory());
+  return cache.back().second->spec();
+}
+
+}  // namespace dspbench

@@ -1,0 +1,13 @@
+// Factories of the registered tasks; envs/registry.cpp lists them. Adding a task is one
+// source file defining its factory plus one declaration here and one registry line.
+#pragma once
+
+#include <memory>
+
+#include "envs/env.hpp"
+
+namespace dspbench {
+
+std::unique_ptr<Env> make_needle_reach();
+
+}  // namespace dspbench
