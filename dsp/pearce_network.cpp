@@ -1,0 +1,245 @@
+#include "dsp/pearce_network.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "nn/gemm.hpp"
+
+namespace dspbench::dsp {
+
+using nn::Activation;
+using nn::ConstRefRM;
+using nn::RefRM;
+
+namespace {
+// The reference divides residual branches by the literal 1.414, not sqrt(2).
+constexpr float kResidualScale = 1.0f / 1.414f;
+
+ConstRefRM as_frames(const ConstRefRM& m, Eigen::Index frames_per_row, Eigen::Index frame_width) {
+  DSP_DEMAND(m.outerStride() == m.cols(), "observation rows must be contiguous");
+  return nn::ConstMapRM(m.data(), m.rows() * frames_per_row, frame_width);
+}
+}  // namespace
+
+PearceNetwork::PearceNetwork(nn::ParameterStore& store, const PearceConfig& config) : config_(config) {
+  DSP_DEMAND(config.obs_dim > 0 && config.act_dim > 0 && config.obs_steps > 0,
+             "PearceNetwork needs positive obs_dim, act_dim and obs_steps");
+  DSP_DEMAND(config.emb_dim > 0 && config.emb_dim % 2 == 0, "emb_dim must be even, got " << config.emb_dim);
+  DSP_DEMAND(config.hidden_dim >= 4 && config.hidden_dim % 4 == 0,
+             "hidden_dim must be a positive multiple of 4, got " << config.hidden_dim);
+  const int e = config.emb_dim, h = config.hidden_dim, a = config.act_dim;
+  // Order of registration = PyTorch module order (condition net is a separate module; its
+  // order only matters for initialisation draws, which init() fixes explicitly).
+  act_in_ = nn::Linear(store, a, e);
+  act_out_ = nn::Linear(store, e, e);
+  // GroupNorm1d(min_channels_per_group=4): min(8, H/4) groups.
+  const int groups = std::min(8, h / 4);
+  DSP_DEMAND(h % groups == 0, "hidden_dim " << h << " does not split into " << groups << " groups");
+  fc_[0] = FcBlock{nn::Linear(store, e * (2 + config.obs_steps), h), nn::GroupNorm1d(store, h, groups)};
+  fc_[1] = FcBlock{nn::Linear(store, h + a + 1, h), nn::GroupNorm1d(store, h, groups)};
+  fc_[2] = FcBlock{nn::Linear(store, h + a + 1, h), nn::GroupNorm1d(store, h, groups)};
+  head_ = nn::Linear(store, h + a + 1, a);
+  obs_in_ = nn::Linear(store, config.obs_dim, e);
+  obs_out_ = nn::Linear(store, e, e);
+
+  const int half = e / 2;
+  frequencies_.resize(half);
+  for (int k = 0; k < half; ++k) {
+    frequencies_[k] = static_cast<float>(std::pow(1.0 / 10000.0, static_cast<double>(k) / half));
+  }
+}
+
+void PearceNetwork::init(nn::ParameterStore& store, Rng& rng) const {
+  act_in_.init(store, rng);
+  act_out_.init(store, rng);
+  for (const FcBlock& fc : fc_) {
+    fc.linear.init(store, rng);
+    fc.norm.init(store);
+  }
+  head_.init(store, rng);
+  obs_in_.init(store, rng);
+  obs_out_.init(store, rng);
+}
+
+void PearceNetwork::resize(PearceWorkspace& ws, Eigen::Index batch) const {
+  if (ws.batch == batch) return;
+  DSP_DEMAND(batch > 0, "batch must be positive, got " << batch);
+  ws.batch = batch;
+  const Eigen::Index e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim, to = config_.obs_steps;
+  const Eigen::Index frames = batch * to;
+  const Eigen::Index groups = fc_[0].norm.groups();
+  for (MatRM* m : {&ws.obs_pre, &ws.obs_deriv, &ws.obs_act, &ws.cond, &ws.grad_cond}) {
+    m->resize(frames, e);
+  }
+  for (MatRM* m : {&ws.act_pre, &ws.act_deriv, &ws.act_act}) m->resize(batch, e);
+  ws.grad_emb.resize(std::max(frames, batch), e);
+  ws.time_arg.resize(batch, e / 2);
+  ws.cat0.resize(batch, e * (2 + to));
+  ws.grad_cat0.resize(batch, e * (2 + to));
+  for (MatRM* m : {&ws.cat1, &ws.cat2, &ws.cat3}) m->resize(batch, h + a + 1);
+  for (int k = 0; k < 3; ++k) {
+    for (MatRM* m : {&ws.z[k], &ws.x_hat[k], &ws.gn_out[k], &ws.gelu_deriv[k], &ws.fc_out[k]}) m->resize(batch, h);
+    ws.rstd[k].resize(batch, groups);
+  }
+  ws.out.resize(batch, a);
+  ws.cond_proj.resize(batch, h);
+  ws.time_row.resize(1, e);
+  ws.time_proj.resize(1, h);
+  for (MatRM* m : {&ws.grad_a, &ws.grad_b, &ws.grad_c}) m->resize(batch, h);
+}
+
+void PearceNetwork::forward_condition(const nn::ParameterStore& store, const ConstRefRM& obs, PearceWorkspace& ws,
+                                      bool training) const {
+  const Eigen::Index to = config_.obs_steps, e = config_.emb_dim;
+  DSP_DEMAND(obs.rows() == ws.batch && obs.cols() == to * config_.obs_dim,
+             "obs must be " << ws.batch << "x" << to * config_.obs_dim << ", got " << obs.rows() << "x" << obs.cols());
+  const ConstRefRM frames = as_frames(obs, to, config_.obs_dim);
+  obs_in_.forward(store, frames, ws.obs_pre);
+  if (training) {
+    nn::activation_forward_train(Activation::kLeakyReLU, ws.obs_pre, ws.obs_act, ws.obs_deriv);
+  } else {
+    nn::activation_forward(Activation::kLeakyReLU, ws.obs_pre, ws.obs_act);
+  }
+  obs_out_.forward(store, ws.obs_act, ws.cond);
+  // (B·To) × E frame rows are, in memory, exactly the flattened B × (To·E) condition.
+  ws.cat0.rightCols(to * e) = nn::ConstMapRM(ws.cond.data(), ws.batch, to * e);
+}
+
+void PearceNetwork::fc_forward(const nn::ParameterStore& store, int k, const ConstRefRM& in, PearceWorkspace& ws,
+                               bool training) const {
+  fc_[k].linear.forward(store, in, ws.z[k]);
+  fc_post(store, k, ws, training);
+}
+
+void PearceNetwork::fc_post(const nn::ParameterStore& store, int k, PearceWorkspace& ws, bool training) const {
+  fc_[k].norm.forward(store, ws.z[k], ws.x_hat[k], ws.rstd[k], ws.gn_out[k]);
+  if (training) {
+    nn::activation_forward_train(Activation::kGELU, ws.gn_out[k], ws.fc_out[k], ws.gelu_deriv[k]);
+  } else {
+    nn::activation_forward(Activation::kGELU, ws.gn_out[k], ws.fc_out[k]);
+  }
+}
+
+void PearceNetwork::embed_action(const nn::ParameterStore& store, const ConstRefRM& x, PearceWorkspace& ws,
+                                 bool training) const {
+  const Eigen::Index b = ws.batch, e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim;
+  DSP_DEMAND(x.rows() == b && x.cols() == a, "x must be " << b << "x" << a << ", got " << x.rows() << "x" << x.cols());
+  act_in_.forward(store, x, ws.act_pre);
+  if (training) {
+    nn::activation_forward_train(Activation::kLeakyReLU, ws.act_pre, ws.act_act, ws.act_deriv);
+  } else {
+    nn::activation_forward(Activation::kLeakyReLU, ws.act_pre, ws.act_act);
+  }
+  act_out_.forward(store, ws.act_act, ws.cat0.leftCols(e));
+  // Raw x is re-injected into every later layer (t is written by the callers).
+  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->middleCols(h, a) = x;
+}
+
+void PearceNetwork::forward_denoiser(const nn::ParameterStore& store, const ConstRefRM& x, const float* t,
+                                     PearceWorkspace& ws, bool training) const {
+  const Eigen::Index b = ws.batch, e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim;
+  embed_action(store, x, ws, training);
+  const Eigen::Map<const Eigen::VectorXf> tv(t, b);
+  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a) = tv;
+
+  // Positional time embedding → cat0[:, E:2E], cosines then sines of the raw t.
+  ws.time_arg.noalias() = tv * frequencies_.transpose();
+  const Eigen::Index half = e / 2;
+  ws.cat0.middleCols(e, half).array() = ws.time_arg.array().cos();
+  ws.cat0.middleCols(e + half, half).array() = ws.time_arg.array().sin();
+
+  fc_[0].linear.forward(store, ws.cat0, ws.z[0]);
+  forward_trunk(store, ws, training);
+}
+
+void PearceNetwork::prepare_shared_condition(const nn::ParameterStore& store, PearceWorkspace& ws) const {
+  const Eigen::Index c = condition_dim();
+  const auto w0 = store.value(fc_[0].linear.weight());
+  ws.cond_proj.rowwise() = store.value(fc_[0].linear.bias()).row(0);
+  nn::gemm(ws.cat0.rightCols(c), nn::Op::kNone, w0.rightCols(c), nn::Op::kTranspose, ws.cond_proj, true);
+}
+
+void PearceNetwork::forward_denoiser_shared_time(const nn::ParameterStore& store, const ConstRefRM& x, float t,
+                                                 PearceWorkspace& ws) const {
+  const Eigen::Index e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim, half = e / 2;
+  embed_action(store, x, ws, false);
+  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a).setConstant(t);
+  for (Eigen::Index k = 0; k < half; ++k) {
+    const float arg = t * frequencies_[k];
+    ws.time_row(0, k) = std::cos(arg);
+    ws.time_row(0, half + k) = std::sin(arg);
+  }
+  const auto w0 = store.value(fc_[0].linear.weight());
+  ws.time_proj.noalias() = ws.time_row * w0.middleCols(e, e).transpose();
+  ws.z[0] = ws.cond_proj;
+  ws.z[0].rowwise() += ws.time_proj.row(0);
+  nn::gemm(ws.cat0.leftCols(e), nn::Op::kNone, w0.leftCols(e), nn::Op::kTranspose, ws.z[0], true);
+  forward_trunk(store, ws, false);
+}
+
+void PearceNetwork::forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training) const {
+  const Eigen::Index h = config_.hidden_dim;
+  fc_post(store, 0, ws, training);
+  ws.cat1.leftCols(h) = ws.fc_out[0] * kResidualScale;
+  fc_forward(store, 1, ws.cat1, ws, training);
+  ws.cat2.leftCols(h) = (ws.fc_out[1] + ws.cat1.leftCols(h)) * kResidualScale;
+  fc_forward(store, 2, ws.cat2, ws, training);
+  // The last hidden state enters the head without the 1/1.414 scale.
+  ws.cat3.leftCols(h) = ws.fc_out[2] + ws.cat2.leftCols(h);
+  head_.forward(store, ws.cat3, ws.out);
+}
+
+void PearceNetwork::fc_backward(nn::ParameterStore& store, int k, const ConstRefRM& in, const ConstRefRM& d_fc_out,
+                                RefRM d_z, PearceWorkspace& ws) const {
+  nn::activation_backward(ws.gelu_deriv[k], d_fc_out, d_z);
+  fc_[k].norm.backward(store, ws.x_hat[k], ws.rstd[k], d_z, d_z);
+  fc_[k].linear.backward_params(store, in, d_z);
+}
+
+void PearceNetwork::backward(nn::ParameterStore& store, const ConstRefRM& obs, const ConstRefRM& x,
+                             const ConstRefRM& d_out, PearceWorkspace& ws) const {
+  const Eigen::Index b = ws.batch, e = config_.emb_dim, h = config_.hidden_dim, to = config_.obs_steps;
+  DSP_DEMAND(d_out.rows() == b && d_out.cols() == config_.act_dim, "d_out has the wrong shape");
+  MatRM& da = ws.grad_a;  // gradient w.r.t. the current hidden state
+  MatRM& dz = ws.grad_b;  // gradient w.r.t. a block's linear output
+  MatRM& dc = ws.grad_c;  // gradient arriving through a block's input
+
+  // head: out = W·[h3, x, t] + b
+  head_.backward_params(store, ws.cat3, d_out);
+  head_.backward_input(store, d_out, da);  // d h3
+  // h3 = fc2 + s2, s2 = cat2 left block
+  fc_backward(store, 2, ws.cat2, da, dz, ws);
+  fc_[2].linear.backward_input(store, dz, dc);
+  dc += da;  // d s2
+  // s2 = (fc1 + s1)·k: both branches receive d s2 · k
+  da = dc * kResidualScale;
+  fc_backward(store, 1, ws.cat1, da, dz, ws);
+  fc_[1].linear.backward_input(store, dz, dc);
+  dc += da;  // d s1
+  // s1 = fc0 · k
+  da = dc * kResidualScale;
+  fc_backward(store, 0, ws.cat0, da, dz, ws);
+  // Only the action-embedding and condition columns of cat0 need a gradient (the time
+  // embedding has no parameters), which saves a third of this product.
+  const auto w0 = store.value(fc_[0].linear.weight());
+  nn::gemm(dz, nn::Op::kNone, w0.leftCols(e), nn::Op::kNone, ws.grad_cat0.leftCols(e), false);
+  nn::gemm(dz, nn::Op::kNone, w0.rightCols(to * e), nn::Op::kNone, ws.grad_cat0.rightCols(to * e), false);
+
+  // Action embedding (cat0[:, 0:E]); no gradient w.r.t. the data x is needed.
+  auto d_emb = ws.grad_emb.topRows(b);
+  act_out_.backward_params(store, ws.act_act, ws.grad_cat0.leftCols(e));
+  act_out_.backward_input(store, ws.grad_cat0.leftCols(e), d_emb);
+  nn::activation_backward(ws.act_deriv, d_emb, d_emb);
+  act_in_.backward_params(store, x, d_emb);
+
+  // Condition net (cat0[:, 2E:]), back on frame rows.
+  nn::MapRM(ws.grad_cond.data(), b, to * e) = ws.grad_cat0.rightCols(to * e);
+  auto d_frames = ws.grad_emb.topRows(b * to);
+  obs_out_.backward_params(store, ws.obs_act, ws.grad_cond);
+  obs_out_.backward_input(store, ws.grad_cond, d_frames);
+  nn::activation_backward(ws.obs_deriv, d_frames, d_frames);
+  obs_in_.backward_params(store, as_frames(obs, to, config_.obs_dim), d_frames);
+}
+
+}  // namespace dspbench::dsp

@@ -1,0 +1,99 @@
+// The DSP noise-prediction network (spec §2–§4): PearceObsCondition + PearceMlp, with
+// hand-written forward and backward passes. Parameters of both nets share one store, so
+// they are optimised and EMA-averaged together.
+#pragma once
+
+#include "core/tensor.hpp"
+#include "nn/layers.hpp"
+
+namespace dspbench::dsp {
+
+struct PearceConfig {
+  int obs_dim = 0;    // per-frame observation size O
+  int act_dim = 0;    // A
+  int obs_steps = 1;  // To (frames of observation history, flattened per sample)
+  int emb_dim = 128;  // E: action embedding, time embedding and per-frame condition width
+  int hidden_dim = 512;
+};
+
+// Linear → GroupNorm1d → GELU, with its activations.
+struct FcBlock {
+  nn::Linear linear;
+  nn::GroupNorm1d norm;
+};
+
+// Every activation and gradient buffer of one batch size.
+struct PearceWorkspace {
+  Eigen::Index batch = 0;
+  // condition net, on (B·To) frame rows
+  MatRM obs_pre, obs_deriv, obs_act, cond;
+  // action embedding
+  MatRM act_pre, act_deriv, act_act;
+  MatRM time_arg;  // t_b · f_k
+  // trunk: cat_k = [h_k-ish, x, t] inputs; per FC block k: z, x_hat, rstd, gn out, gelu', gelu out
+  MatRM cat0, cat1, cat2, cat3;
+  MatRM z[3], x_hat[3], rstd[3], gn_out[3], gelu_deriv[3], fc_out[3];
+  MatRM out;
+  // sampling fast path: condition (+ bias) and time contributions to the first trunk layer
+  MatRM cond_proj, time_row, time_proj;
+  // backward scratch
+  MatRM grad_a, grad_b, grad_c, grad_cat0, grad_emb, grad_cond;
+};
+
+class PearceNetwork {
+ public:
+  PearceNetwork() = default;
+  PearceNetwork(nn::ParameterStore& store, const PearceConfig& config);
+  void init(nn::ParameterStore& store, Rng& rng) const;
+
+  // Sizes `ws` for `batch` samples; a no-op when it already has that size.
+  void resize(PearceWorkspace& ws, Eigen::Index batch) const;
+
+  // Condition net: obs is B × (To·O); the condition stays in `ws` for forward_denoiser.
+  void forward_condition(const nn::ParameterStore& store, const nn::ConstRefRM& obs, PearceWorkspace& ws,
+                         bool training) const;
+  // Denoiser on noisy actions x (B × A) at times t[0..B) using the condition in `ws`;
+  // the prediction is ws.out (B × A).
+  void forward_denoiser(const nn::ParameterStore& store, const nn::ConstRefRM& x, const float* t,
+                        PearceWorkspace& ws, bool training) const;
+  // Sampling fast path, numerically equivalent to forward_denoiser in eval mode (up to
+  // float summation order). All samples share one t and the condition is fixed across
+  // denoising steps, so the first trunk layer's condition and time terms are computed once
+  // (per call, resp. as one row) instead of as part of a per-sample product: this removes
+  // two thirds of that layer's work per step.
+  // Call after forward_condition (eval) and before the first forward_denoiser_shared_time.
+  void prepare_shared_condition(const nn::ParameterStore& store, PearceWorkspace& ws) const;
+  void forward_denoiser_shared_time(const nn::ParameterStore& store, const nn::ConstRefRM& x, float t,
+                                    PearceWorkspace& ws) const;
+
+  // After training-mode forwards of both parts: writes every parameter gradient for the
+  // output gradient d_out (B × A).
+  void backward(nn::ParameterStore& store, const nn::ConstRefRM& obs, const nn::ConstRefRM& x,
+                const nn::ConstRefRM& d_out, PearceWorkspace& ws) const;
+
+  const PearceConfig& config() const { return config_; }
+  int condition_dim() const { return config_.emb_dim * config_.obs_steps; }
+
+ private:
+  void fc_forward(const nn::ParameterStore& store, int k, const nn::ConstRefRM& in, PearceWorkspace& ws,
+                  bool training) const;
+  // GroupNorm + GELU of block k on ws.z[k].
+  void fc_post(const nn::ParameterStore& store, int k, PearceWorkspace& ws, bool training) const;
+  // Action embedding of x into cat0[:, 0:E].
+  void embed_action(const nn::ParameterStore& store, const nn::ConstRefRM& x, PearceWorkspace& ws,
+                    bool training) const;
+  // Everything after block 0's linear layer (which left its output in ws.z[0]).
+  void forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training) const;
+  // d_fc_out → d(linear output) in `d_z` (may alias d_fc_out), then parameter gradients.
+  void fc_backward(nn::ParameterStore& store, int k, const nn::ConstRefRM& in, const nn::ConstRefRM& d_fc_out,
+                   nn::RefRM d_z, PearceWorkspace& ws) const;
+
+  PearceConfig config_;
+  nn::Linear obs_in_, obs_out_;  // PearceObsCondition
+  nn::Linear act_in_, act_out_;  // PearceMlp.act_emb
+  FcBlock fc_[3];
+  nn::Linear head_;
+  Eigen::VectorXf frequencies_;  // positional-embedding frequencies f_k
+};
+
+}  // namespace dspbench::dsp
