@@ -71,4 +71,15 @@ void MinMaxNormalizer::unnormalize(MatRM& data) const {
     data.row(i) = ((data.row(i).array() + 1.0f) * 0.5f * range.transpose().array() + low.transpose().array()).matrix();
 }
 
+NormalizedDataset NormalizedDataset::fit(const Dataset& data) {
+  NormalizedDataset n;
+  n.input_norm = MinMaxNormalizer::fit(data.inputs);
+  n.action_norm = MinMaxNormalizer::fit(data.actions);
+  n.inputs = n.input_norm.normalized(data.inputs);
+  n.actions = n.action_norm.normalized(data.actions);
+  n.perturbed = data.perturbed;
+  n.from_perturbed = data.from_perturbed;
+  return n;
+}
+
 }  // namespace dspbench

@@ -45,4 +45,14 @@ struct MinMaxNormalizer {
   }
 };
 
+// A dataset mapped to the network's units, with the maps to go back. Fitted once on
+// everything a method is given (D ∪ D̃).
+struct NormalizedDataset {
+  MinMaxNormalizer input_norm, action_norm;
+  MatRM inputs, actions;
+  std::vector<uint8_t> perturbed, from_perturbed;
+
+  static NormalizedDataset fit(const Dataset& data);
+};
+
 }  // namespace dspbench

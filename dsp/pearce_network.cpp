@@ -199,7 +199,7 @@ void PearceNetwork::fc_backward(nn::ParameterStore& store, int k, const ConstRef
 
 void PearceNetwork::backward(nn::ParameterStore& store, const ConstRefRM& obs, const ConstRefRM& x,
                              const ConstRefRM& d_out, PearceWorkspace& ws) const {
-  const Eigen::Index b = ws.batch, e = config_.emb_dim, h = config_.hidden_dim, to = config_.obs_steps;
+  const Eigen::Index b = ws.batch, e = config_.emb_dim, to = config_.obs_steps;
   DSP_DEMAND(d_out.rows() == b && d_out.cols() == config_.act_dim, "d_out has the wrong shape");
   MatRM& da = ws.grad_a;  // gradient w.r.t. the current hidden state
   MatRM& dz = ws.grad_b;  // gradient w.r.t. a block's linear output

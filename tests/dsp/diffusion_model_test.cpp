@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -191,6 +193,47 @@ TEST(DiffusionModel, FitsADeterministicPolicy) {
   EXPECT_LT((one - target.topRows(1)).cwiseAbs().maxCoeff(), 0.5f);
 }
 
+TEST(DiffusionModel, SamplingUsesEmaWeightsAndSupportsAllModes) {
+  for (const char* schedule : {"cosine", "linear"}) {
+    for (bool predict_noise : {true, false}) {
+      DiffusionOptions cfg = tiny_options();
+      cfg.schedule = schedule;
+      cfg.predict_noise = predict_noise;
+      Rng init(30), rng(31), data(32);
+      DiffusionModel model(cfg, 16, init);
+      const MatRM obs = uniform_matrix(data, 9, 3);
+      MatRM ema_out, raw_out;
+      Rng r1(33), r2(33);
+      model.sample(obs, ema_out, r1, true);
+      model.sample(obs, raw_out, r2, false);
+      EXPECT_EQ(ema_out, raw_out);  // the EMA copy starts equal to the weights
+      for (int s = 0; s < 3; ++s) {
+        const MatRM batch_obs = uniform_matrix(data, 16, 3);
+        model.train_step(batch_obs, target_actions(batch_obs), nullptr, rng);
+      }
+      Rng r3(33), r4(33);
+      model.sample(obs, ema_out, r3, true);
+      model.sample(obs, raw_out, r4, false);
+      EXPECT_NE(ema_out, raw_out);
+      EXPECT_TRUE(ema_out.allFinite());
+      EXPECT_LE(ema_out.cwiseAbs().maxCoeff(), 1.0f);
+      EXPECT_LE(raw_out.cwiseAbs().maxCoeff(), 1.0f);
+    }
+  }
+}
+
+TEST(DiffusionModel, FlagsNonFiniteTraining) {
+  Rng init(40), rng(41), data(42);
+  DiffusionModel model(tiny_options(), 8, init);
+  MatRM obs = uniform_matrix(data, 8, 3);
+  model.train_step(obs, target_actions(obs), nullptr, rng);
+  EXPECT_FALSE(model.non_finite());
+  obs(2, 1) = std::numeric_limits<float>::quiet_NaN();
+  const float loss = model.train_step(obs, target_actions(obs), nullptr, rng);
+  EXPECT_FALSE(std::isfinite(loss));
+  EXPECT_TRUE(model.non_finite());
+}
+
 TEST(DiffusionModel, PaperSizeTimings) {
   DiffusionOptions cfg;
   cfg.obs_dim = 19;
@@ -203,15 +246,18 @@ TEST(DiffusionModel, PaperSizeTimings) {
   model.train_step(obs, act, nullptr, rng);  // warm-up (first-touch allocations)
   model.sample(obs, out, rng);
   using clock = std::chrono::steady_clock;
-  const int reps = 20;
-  auto t0 = clock::now();
-  for (int i = 0; i < reps; ++i) model.train_step(obs, act, nullptr, rng);
-  auto t1 = clock::now();
-  for (int i = 0; i < reps; ++i) model.sample(obs, out, rng);
-  auto t2 = clock::now();
-  const double train_ms = std::chrono::duration<double, std::milli>(t1 - t0).count() / reps;
-  const double sample_ms = std::chrono::duration<double, std::milli>(t2 - t1).count() / reps;
-  std::printf("B=256 O=19 A=5: train step %.2f ms, 5-step sample %.2f ms\n", train_ms, sample_ms);
+  // Best of several single calls: on a shared machine the minimum is the stable statistic.
+  double train_ms = 1e30, sample_ms = 1e30;
+  for (int i = 0; i < 15; ++i) {
+    const auto t0 = clock::now();
+    model.train_step(obs, act, nullptr, rng);
+    const auto t1 = clock::now();
+    model.sample(obs, out, rng);
+    const auto t2 = clock::now();
+    train_ms = std::min(train_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    sample_ms = std::min(sample_ms, std::chrono::duration<double, std::milli>(t2 - t1).count());
+  }
+  std::printf("B=256 O=19 A=5 (best of 15): train step %.2f ms, 5-step sample %.2f ms\n", train_ms, sample_ms);
   RecordProperty("train_step_ms", std::to_string(train_ms));
   RecordProperty("sample_ms", std::to_string(sample_ms));
   EXPECT_FALSE(model.non_finite());

@@ -1,15 +1,16 @@
-// The diffusion-policy methods: "dp" (trained on everything it is given: the paper's
-// "Perturbed" column when Ñ > 0) and "dsp" (two stages, stage 2 filtered by δ = ‖â − a‖²).
+// "dsp": the Diffusion Stabilizer Policy. Stage 1 trains on the clean set D; stage 2 trains on
+// D ∪ D̃ and leaves out of the loss every sample whose action error δ = ‖â − a‖² exceeds the
+// threshold γ: per batch with the current policy (online) or once with the frozen stage-1
+// policy (offline).
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
 
-#include "benchmark/batch_sampler.hpp"
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
-#include "dsp/diffusion_model.hpp"
+#include "dsp/diffusion_policy.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
@@ -18,77 +19,7 @@ namespace dspbench {
 namespace {
 
 using dsp::DiffusionModel;
-using dsp::DiffusionOptions;
-
-DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim) {
-  DiffusionOptions o;
-  o.obs_dim = obs_dim;
-  o.act_dim = act_dim;
-  o.hidden_dim = profile.hidden_dim;
-  o.emb_dim = profile.emb_dim;
-  o.schedule = profile.schedule;
-  o.ema_rate = static_cast<float>(profile.ema_rate);
-  return o;
-}
-
-// Normalisation is fitted on everything the method is given (D ∪ D̃), once.
-struct Normalized {
-  MinMaxNormalizer input_norm, action_norm;
-  MatRM inputs, actions;
-  std::vector<uint8_t> perturbed, from_perturbed;
-};
-
-Normalized normalize_all(const Dataset& data) {
-  Normalized n;
-  n.input_norm = MinMaxNormalizer::fit(data.inputs);
-  n.action_norm = MinMaxNormalizer::fit(data.actions);
-  n.inputs = n.input_norm.normalized(data.inputs);
-  n.actions = n.action_norm.normalized(data.actions);
-  n.perturbed = data.perturbed;
-  n.from_perturbed = data.from_perturbed;
-  return n;
-}
-
-class DiffusionPolicy : public Policy {
- public:
-  DiffusionPolicy(std::unique_ptr<DiffusionModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
-      : model_(std::move(model)), in_(std::move(in)), out_(std::move(out)) {}
-  void act(const MatRM& inputs, MatRM& actions, Rng& rng) override {
-    scratch_ = inputs;
-    in_.normalize(scratch_);
-    model_->sample(scratch_, actions, rng, /*use_ema=*/true);
-    out_.unnormalize(actions);
-  }
-
- private:
-  std::unique_ptr<DiffusionModel> model_;
-  MinMaxNormalizer in_, out_;
-  MatRM scratch_;
-};
-
-void record_options(TrainOutcome& outcome, const DiffusionOptions& o) {
-  for (const auto& [k, v] : dsp::option_pairs(o)) outcome.options.emplace_back("diffusion." + k, v);
-  outcome.options.emplace_back("normalization", "minmax[-1,1] fitted on D+D~ (inputs and actions)");
-  outcome.options.emplace_back("batching", "uniform with replacement");
-}
-
-// Runs `steps` updates on batches from `sampler`; returns false (and records why) on divergence.
-bool train_plain(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
-                 TrainOutcome& outcome) {
-  for (int s = 0; s < steps; ++s) {
-    sampler.draw(rng);
-    const float loss = model.train_step(sampler.inputs(), sampler.actions(), nullptr, rng);
-    outcome.final_loss = loss;
-    ++outcome.steps;
-    if (!std::isfinite(loss) || model.non_finite()) {
-      outcome.diverged = true;
-      outcome.diverged_at_step = step_offset + s + 1;
-      outcome.divergence_cause = std::isfinite(loss) ? "non-finite weights" : "non-finite loss";
-      return false;
-    }
-  }
-  return true;
-}
+using namespace dsp;
 
 // Squared action error of every row, in normalised action units.
 void action_errors(const MatRM& predicted, const MatRM& actions, std::vector<double>& errors) {
@@ -102,6 +33,7 @@ void floor_errors(std::vector<double>& errors) {
   for (double& e : errors)
     if (!(e > 0)) e = std::isfinite(e) ? 1e-300 : e;
 }
+
 
 // Filter counts over a window of stage-2 steps, closed into a FilterMetrics row. An undefined
 // ratio (no perturbed sample seen, nothing dropped) is NaN and is written as an empty field.
@@ -137,24 +69,6 @@ class FilterWindow {
   long threshold_count_ = 0;
 };
 
-class DiffusionOnMix : public Method {
- public:
-  std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
-                                const TrainOptions&, Rng& rng, TrainOutcome& outcome) override {
-    const Dataset mix = clean.concatenated(perturbed);
-    DSP_DEMAND(mix.size() > 0, "dp: no training data (clean and perturbed sets are both empty)");
-    Normalized data = normalize_all(mix);
-    const DiffusionOptions options = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
-    Rng init_rng = rng.child("init");
-    auto model = std::make_unique<DiffusionModel>(options, profile.batch_size, init_rng);
-    record_options(outcome, options);
-    BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
-    Rng train_rng = rng.child("train");
-    train_plain(*model, sampler, profile.dp_steps, 0, train_rng, outcome);
-    return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
-  }
-};
-
 class DiffusionStabilizer : public Method {
  public:
   std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
@@ -164,7 +78,7 @@ class DiffusionStabilizer : public Method {
                "unknown mode '" << filter.mode << "' (known: online, offline)");
     const auto& threshold = thresholds::find_threshold(filter.threshold);
     const Dataset mix = clean.concatenated(perturbed);
-    Normalized data = normalize_all(mix);
+    const NormalizedDataset data = NormalizedDataset::fit(mix);
     const int n_clean = clean.size();
     const MatRM clean_inputs = data.inputs.topRows(n_clean);
     const MatRM clean_actions = data.actions.topRows(n_clean);
@@ -174,18 +88,17 @@ class DiffusionStabilizer : public Method {
     const DiffusionOptions options = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
     Rng init_rng = rng.child("init");
     auto model = std::make_unique<DiffusionModel>(options, profile.batch_size, init_rng);
-    record_options(outcome, options);
+    record_diffusion_options(outcome, options);
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
-    outcome.options.emplace_back("dsp.scoring_weights", "ema");
     outcome.options.emplace_back("dsp.error", "squared L2 in normalised action units");
     outcome.has_filter = true;
 
     // Stage 1: clean data only.
     BatchSampler clean_sampler(clean_inputs, clean_actions, clean_labels, clean_source, profile.batch_size);
     Rng train_rng = rng.child("train");
-    if (!train_plain(*model, clean_sampler, profile.dsp_stage1_steps, 0, train_rng, outcome))
+    if (!train_unfiltered(*model, clean_sampler, profile.dsp_stage1_steps, 0, train_rng, outcome))
       return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
 
     Rng score_rng = rng.child("score");
@@ -228,7 +141,7 @@ class DiffusionStabilizer : public Method {
       }
       DSP_DEMAND(kept_inputs.rows() > 0, "dsp offline: the filter dropped every transition");
       BatchSampler kept_sampler(kept_inputs, kept_actions, kept_labels, kept_source, profile.batch_size);
-      train_plain(*model, kept_sampler, profile.dsp_stage2_steps, profile.dsp_stage1_steps, train_rng, outcome);
+      train_unfiltered(*model, kept_sampler, profile.dsp_stage2_steps, profile.dsp_stage1_steps, train_rng, outcome);
       return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
     }
 
@@ -257,12 +170,7 @@ class DiffusionStabilizer : public Method {
       const float loss = model->train_step(mix_sampler.inputs(), mix_sampler.actions(), weights.data(), train_rng);
       outcome.final_loss = loss;
       ++outcome.steps;
-      if (!std::isfinite(loss) || model->non_finite()) {
-        outcome.diverged = true;
-        outcome.diverged_at_step = profile.dsp_stage1_steps + s + 1;
-        outcome.divergence_cause = std::isfinite(loss) ? "non-finite weights" : "non-finite loss";
-        break;
-      }
+      if (record_divergence(*model, loss, profile.dsp_stage1_steps + s + 1, outcome)) break;
       if ((s + 1) % profile.filter_log_every == 0 || s + 1 == profile.dsp_stage2_steps) {
         outcome.final_filter = window.close(s + 1);
         outcome.filter_log.push_back(outcome.final_filter);
@@ -274,7 +182,6 @@ class DiffusionStabilizer : public Method {
 
 }  // namespace
 
-std::unique_ptr<Method> make_dp_method() { return std::make_unique<DiffusionOnMix>(); }
 std::unique_ptr<Method> make_dsp_method() { return std::make_unique<DiffusionStabilizer>(); }
 
 }  // namespace dspbench

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "baselines/bc_model.hpp"
-#include "benchmark/batch_sampler.hpp"
+#include "core/batch_sampler.hpp"
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
@@ -38,10 +38,7 @@ class BehaviourCloning : public Method {
                                 const TrainOptions&, Rng& rng, TrainOutcome& outcome) override {
     const Dataset mix = clean.concatenated(perturbed);
     DSP_DEMAND(mix.size() > 0, "bc: no training data (clean and perturbed sets are both empty)");
-    const MinMaxNormalizer input_norm = MinMaxNormalizer::fit(mix.inputs);
-    const MinMaxNormalizer action_norm = MinMaxNormalizer::fit(mix.actions);
-    const MatRM inputs = input_norm.normalized(mix.inputs);
-    const MatRM actions = action_norm.normalized(mix.actions);
+    const NormalizedDataset data = NormalizedDataset::fit(mix);
 
     BcOptions options;
     options.obs_dim = mix.input_dim();
@@ -54,7 +51,7 @@ class BehaviourCloning : public Method {
 
     Rng init_rng = rng.child("init");
     auto model = std::make_unique<BcModel>(options, profile.batch_size, init_rng);
-    BatchSampler sampler(inputs, actions, mix.perturbed, mix.from_perturbed, profile.batch_size);
+    BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
     Rng train_rng = rng.child("train");
     for (int s = 0; s < profile.bc_steps; ++s) {
       sampler.draw(train_rng);
@@ -68,7 +65,7 @@ class BehaviourCloning : public Method {
         break;
       }
     }
-    return std::make_unique<BcPolicy>(std::move(model), input_norm, action_norm);
+    return std::make_unique<BcPolicy>(std::move(model), data.input_norm, data.action_norm);
   }
 };
 

@@ -1,0 +1,52 @@
+#include "dsp/diffusion_policy.hpp"
+
+#include <cmath>
+
+namespace dspbench::dsp {
+
+DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim) {
+  DiffusionOptions o;
+  o.obs_dim = obs_dim;
+  o.act_dim = act_dim;
+  o.hidden_dim = profile.hidden_dim;
+  o.emb_dim = profile.emb_dim;
+  o.schedule = profile.schedule;
+  o.ema_rate = static_cast<float>(profile.ema_rate);
+  return o;
+}
+
+void DiffusionPolicy::act(const MatRM& inputs, MatRM& actions, Rng& rng) {
+  scratch_ = inputs;
+  in_.normalize(scratch_);
+  model_->sample(scratch_, actions, rng, /*use_ema=*/true);
+  out_.unnormalize(actions);
+}
+
+void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& o) {
+  for (const auto& [k, v] : option_pairs(o)) outcome.options.emplace_back("diffusion." + k, v);
+  outcome.options.emplace_back("normalization", "minmax[-1,1] fitted on D+D~ (inputs and actions)");
+  outcome.options.emplace_back("batching", "uniform with replacement");
+  outcome.options.emplace_back("policy_weights", "ema");
+}
+
+bool record_divergence(const DiffusionModel& model, float loss, int step, TrainOutcome& outcome) {
+  if (std::isfinite(loss) && !model.non_finite()) return false;
+  outcome.diverged = true;
+  outcome.diverged_at_step = step;
+  outcome.divergence_cause = std::isfinite(loss) ? "non-finite weights" : "non-finite loss";
+  return true;
+}
+
+bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
+                      TrainOutcome& outcome) {
+  for (int s = 0; s < steps; ++s) {
+    sampler.draw(rng);
+    const float loss = model.train_step(sampler.inputs(), sampler.actions(), nullptr, rng);
+    outcome.final_loss = loss;
+    ++outcome.steps;
+    if (record_divergence(model, loss, step_offset + s + 1, outcome)) return false;
+  }
+  return true;
+}
+
+}  // namespace dspbench::dsp
