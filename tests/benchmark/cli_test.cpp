@@ -100,6 +100,32 @@ TEST(Cli, SameCommandTwiceAndAcrossThreadCountsGivesTheSameRow) {
   EXPECT_NE(row_without_wall_time(dir + "/a.csv"), row_without_wall_time(dir + "/d.csv"));
 }
 
+// Offline mode scores the set once: one filter row at step 0, over D̃ (and D when clean
+// samples are filtered too).
+TEST(Cli, OfflineModeLogsOnePassOverTheScoredSet) {
+  const std::string dir = temp_dir("offline");
+  const std::string base = "train --task NeedleReach --method dsp --clean 2 --perturbed 3 --noise uniform --profile smoke "
+                           "--seed 5 --mode offline --threshold kmeans";
+  ASSERT_EQ(run(base + " --out " + dir + "/all.csv").exit_code, 0);
+  ASSERT_EQ(run(base + " --filter-clean false --out " + dir + "/noisy.csv").exit_code, 0);
+  auto pass_of = [&](const std::string& file) {
+    std::istringstream in(read_file(dir + "/" + file + ".filter.csv"));
+    std::string header, row, extra;
+    std::getline(in, header);
+    std::getline(in, row);
+    EXPECT_FALSE(std::getline(in, extra)) << file << " has more than one pass";
+    return split(row);
+  };
+  const auto all = pass_of("all.csv");
+  const auto noisy = pass_of("noisy.csv");
+  EXPECT_EQ(all[0], "0");
+  EXPECT_EQ(all[1], "250");    // seen: (2 + 3) episodes × 50 steps
+  EXPECT_EQ(noisy[1], "150");  // only D̃ is scored
+  EXPECT_EQ(all[2], noisy[2]);  // the same perturbed transitions
+  const auto [header, row] = row_without_wall_time(dir + "/all.csv");
+  EXPECT_NE(row.find("|kmeans|offline|5|"), std::string::npos) << row;
+}
+
 TEST(Cli, BadInputIsNamedAndWritesNothing) {
   const std::string dir = temp_dir("bad");
   struct Case {
