@@ -9,5 +9,8 @@
 namespace dspbench {
 
 std::unique_ptr<Env> make_needle_reach();
+std::unique_ptr<Env> make_needle_pick();
+std::unique_ptr<Env> make_gauze_retrieve();
+std::unique_ptr<Env> make_peg_transfer();
 
 }  // namespace dspbench

@@ -25,3 +25,10 @@ foreach(dir core nn envs data dsp dsp/thresholds baselines benchmark report)
     gtest_discover_tests(${_exe}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
 endforeach()
+
+# `ctest -L paper`: the paper's tables on the profile named by DSPBENCH_PROFILE (default quick).
+# Finished cells are cached in the results directory, so a rerun only re-aggregates.
+add_test(NAME paper_tables
+  COMMAND dspbench sweep --grid paper --profile ${DSPBENCH_PROFILE}
+          --results ${CMAKE_BINARY_DIR}/results/${DSPBENCH_PROFILE} --jobs 2)
+set_tests_properties(paper_tables PROPERTIES LABELS paper TIMEOUT 0)

@@ -18,11 +18,13 @@ TEST(Registry, ListsNeedleReach) {
 }
 
 TEST(Registry, UnknownTaskSuggestsNearest) {
+  std::string known;
+  for (const TaskEntry& e : task_registry()) known += (known.empty() ? "" : ", ") + e.name;
   try {
     make_env("NeedleReech");
     FAIL() << "no error for an unknown task";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()), "unknown task 'NeedleReech'; did you mean 'NeedleReach'? (known: NeedleReach)");
+    EXPECT_EQ(std::string(e.what()), "unknown task 'NeedleReech'; did you mean 'NeedleReach'? (known: " + known + ")");
   }
   EXPECT_THROW(task_spec("PegTransfr"), Error);
 }
