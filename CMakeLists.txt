@@ -70,13 +70,15 @@ dspbench_library(dspbench_dsp dsp dspbench_nn dspbench_thresholds)
 dspbench_library(dspbench_baselines baselines dspbench_nn dspbench_dsp)
 dspbench_library(dspbench_report report dspbench_core)
 file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/*.cpp)
-list(FILTER _bench_srcs EXCLUDE REGEX ".*/(main|micro)\\.cpp$")
+list(FILTER _bench_srcs EXCLUDE REGEX ".*/(main|micro|cli_[a-z_]+)\\.cpp$")
 add_library(dspbench_harness STATIC ${_bench_srcs} ${CMAKE_BINARY_DIR}/generated/anchor_dspbench_core.cpp)
 target_include_directories(dspbench_harness PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
 target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
   PUBLIC dspbench_data dspbench_dsp dspbench_baselines dspbench_report Threads::Threads)
 
-add_executable(dspbench benchmark/main.cpp)
+# Each subcommand group lives in its own benchmark/cli_*.cpp, registered from main.cpp.
+file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/cli_*.cpp)
+add_executable(dspbench benchmark/main.cpp ${_cli_srcs})
 target_link_libraries(dspbench PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
 target_compile_definitions(dspbench PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 

@@ -130,7 +130,10 @@ std::vector<std::string> write_tables(const std::string& results_dir, const std:
   const auto results = report::read_results(results_dir + "/results.csv");
   const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
   std::map<std::string, report::PaperValue> reported;
-  if (file_exists(reported_path)) reported = report::read_reported(reported_path);
+  if (file_exists(reported_path))
+    reported = report::read_reported(reported_path);
+  else
+    std::fprintf(stderr, "dspbench: warning: %s not found; tables show no paper numbers\n", reported_path.c_str());
   const std::string table_dir = results_dir + "/tables";
   make_directories(table_dir);
   std::vector<std::string> written;

@@ -1,0 +1,26 @@
+// Subcommands of the dspbench executable. Each lives in its own benchmark/cli_*.cpp and adds
+// itself to the app; a new subcommand is one file plus one line in main.cpp's list.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+
+namespace dspbench::cli {
+
+struct Subcommand {
+  CLI::App* app = nullptr;
+  // Runs after parsing when this subcommand was chosen; returns the exit code. Errors thrown as
+  // dspbench::Error are printed by main and exit with status 2.
+  std::function<int()> run;
+};
+
+Subcommand add_tasks(CLI::App& app);
+Subcommand add_expert(CLI::App& app);
+Subcommand add_train(CLI::App& app);
+Subcommand add_threshold(CLI::App& app);
+Subcommand add_sweep(CLI::App& app);
+Subcommand add_report(CLI::App& app);
+
+}  // namespace dspbench::cli

@@ -1,0 +1,49 @@
+// dspbench train: one cell, one result row.
+#include <cstdio>
+#include <memory>
+
+#include "benchmark/cell.hpp"
+#include "benchmark/cli.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/profile.hpp"
+
+namespace dspbench::cli {
+
+Subcommand add_train(CLI::App& app) {
+  struct Args {
+    CellConfig cell;
+    std::string profile = "quick", out;
+    int threads = 1;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("train", "Generate data, train one method, evaluate, write one result row");
+  sub->add_option("--task", a->cell.task, "Task name")->required();
+  sub->add_option("--method", a->cell.method, "bc, dp or dsp")->required();
+  sub->add_option("--clean", a->cell.clean, "Clean episodes N")->required();
+  sub->add_option("--perturbed", a->cell.perturbed, "Perturbed episodes Ñ")->capture_default_str();
+  sub->add_option("--noise", a->cell.noise, "gaussian, uniform, poisson, type1, type2 or type3")->capture_default_str();
+  sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, loose, otsu, gmm, kmeans)")
+      ->capture_default_str();
+  sub->add_option("--mode", a->cell.mode, "DSP filtering mode: online or offline")->capture_default_str();
+  sub->add_option("--filter-clean", a->cell.filter_clean, "Score and drop clean samples of a mixed batch too")
+      ->capture_default_str();
+  sub->add_option("--seed", a->cell.seed, "Seed of everything in the cell")->required();
+  sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();
+  sub->add_option("--threads", a->threads, "Threads for simulation (results do not depend on it)")->capture_default_str();
+  sub->add_option("--out", a->out, "Result CSV to write (atomically)")->required();
+  return {sub, [a] {
+            DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
+            const Profile profile = load_profile(a->profile);
+            a->cell.validate();
+            const CellRun run = run_cell(a->cell, profile, a->threads);
+            write_file_atomically(a->out, to_csv({run.row}));
+            if (!run.filter_log.empty()) write_file_atomically(a->out + ".filter.csv", filter_log_csv(run.filter_log));
+            std::printf("%s %s: success rate %s (%s) in %ss -> %s\n", a->cell.task.c_str(), a->cell.method.c_str(),
+                        run.row.get("success_rate").c_str(), run.row.get("status").c_str(),
+                        run.row.get("wall_seconds").c_str(), a->out.c_str());
+            return run.row.get("status") == "ok" ? 0 : 3;
+          }};
+}
+
+}  // namespace dspbench::cli
