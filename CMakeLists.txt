@@ -36,18 +36,19 @@ set_target_properties(Bullet::Bullet PROPERTIES
 add_library(dspbench_warnings INTERFACE)
 target_compile_options(dspbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare)
 
-# Provenance recorded in every result file.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE DSPBENCH_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-execute_process(COMMAND git status --porcelain --untracked-files=no WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE _git_dirty OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DSPBENCH_GIT_COMMIT)
-  set(DSPBENCH_GIT_COMMIT "unknown")
-elseif(_git_dirty)
-  set(DSPBENCH_GIT_COMMIT "${DSPBENCH_GIT_COMMIT}-dirty")
-endif()
+# Provenance recorded in every result file: regenerated at every build (cmake/build_info.cmake).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
-configure_file(core/build_info.hpp.in ${CMAKE_BINARY_DIR}/generated/core/build_info.hpp @ONLY)
+set(DSPBENCH_CXX_FLAGS_BUILD "${CMAKE_CXX_FLAGS_${_bt}}")
+add_custom_target(dspbench_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DOUTPUT=${CMAKE_BINARY_DIR}/generated/core/build_info.hpp
+          -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
+          -DCMAKE_CXX_COMPILER_VERSION=${CMAKE_CXX_COMPILER_VERSION} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
+          "-DDSPBENCH_CXX_FLAGS=${CMAKE_CXX_FLAGS} ${DSPBENCH_CXX_FLAGS_BUILD}"
+          -DBULLET_VERSION_STRING=${BULLET_VERSION_STRING} -DDSPBENCH_PROFILE=${DSPBENCH_PROFILE}
+          -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/core/build_info.hpp
+  COMMENT "Recording the git commit and build flags")
 
 # One static library per concern; sources are globbed so a new task or method is one file.
 function(dspbench_library name dir)
@@ -61,6 +62,7 @@ function(dspbench_library name dir)
 endfunction()
 
 dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+add_dependencies(dspbench_core dspbench_build_info)
 target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
 dspbench_library(dspbench_nn nn dspbench_core)
 dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
