@@ -57,6 +57,7 @@ const std::vector<TaskEntry>& task_registry() {
     r.push_back({"NeedleReach", "PSM tip reaches 2.5 cm above a needle on a tray pad", &make_needle_reach});
     r.push_back({"GauzeRetrieve", "PSM picks gauze off a tray floor and carries it to a goal", &make_gauze_retrieve});
     r.push_back({"NeedlePick", "PSM grasps a needle on a tray pad and lifts its apex to a goal", &make_needle_pick});
+    r.push_back({"PegTransfer", "PSM lifts a block off its peg and drops it over a goal peg", &make_peg_transfer});
     return r;
   }();
   return registry;

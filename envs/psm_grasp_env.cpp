@@ -1,0 +1,383 @@
+#include "envs/psm_grasp_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "envs/psm_kinematics.hpp"
+
+namespace dspbench {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+
+constexpr double S = psm::kScaling;
+
+// SurRoL's base-class workspace (the four single-arm tasks never read their own), EEF = tip + 1.02 cm.
+Workspace base_workspace() {
+  return {Vector3d(0.50, -0.05, 0.675 + 0.0102) * S, Vector3d(0.60, 0.05, 0.745 + 0.0102) * S};
+}
+
+// Runs one waypoint list with the §3.7 law.
+class WaypointOracle {
+ public:
+  WaypointOracle(std::vector<GraspWaypoint> waypoints, const OracleParams& params, double yaw_target)
+      : waypoints_(std::move(waypoints)), params_(params), yaw_target_(yaw_target) {}
+
+  VecD act(const Vector3d& eef, double eef_yaw) {
+    VecD a = VecD::Zero(PsmGraspEnv::kActDim);
+    if (next_ >= waypoints_.size()) {
+      a[4] = params_.default_jaw;
+      return a;
+    }
+    const GraspWaypoint& wp = waypoints_[next_];
+    const Vector3d e = wp.position - eef;
+    Vector3d d = e / (0.01 * S);
+    const double largest = d.cwiseAbs().maxCoeff();
+    if (largest > 1.0) d /= largest;
+    a.head<3>() = params_.gain * d;
+    bool done = e.norm() / S < params_.tolerance;
+    if (params_.rotate) {
+      // Raw radians, not wrapped (SurRoL quirk 3).
+      const double dyaw = yaw_target_ - eef_yaw;
+      a[3] = std::clamp(dyaw, -0.4, 0.4);
+      done = done && std::abs(dyaw) < params_.yaw_tolerance;
+    }
+    a[4] = wp.jaw;
+    if (done) ++next_;  // finished after producing this action
+    return a;
+  }
+
+ private:
+  std::vector<GraspWaypoint> waypoints_;
+  OracleParams params_;
+  double yaw_target_;
+  size_t next_ = 0;
+};
+
+// A variant runs its own list; a shadow clean oracle fed the same states labels deviation.
+class GraspExpert : public Expert {
+ public:
+  GraspExpert(const PsmGraspEnv& env, WaypointOracle variant, std::optional<WaypointOracle> clean)
+      : env_(env), variant_(std::move(variant)), clean_(std::move(clean)) {}
+
+  VecD act() override {
+    const Vector3d eef = env_.arm().eef_position();
+    const double yaw = psm::euler_xyz(env_.arm().eef_pose().linear()).z();
+    VecD a = variant_.act(eef, yaw);
+    if (clean_ && !deviating_) {
+      const VecD c = clean_->act(eef, yaw);
+      if (c != a) deviating_ = true;
+    }
+    return a;
+  }
+  bool deviating() const override { return deviating_; }
+
+ private:
+  const PsmGraspEnv& env_;
+  WaypointOracle variant_;
+  std::optional<WaypointOracle> clean_;
+  bool deviating_ = false;
+};
+
+}  // namespace
+
+Eigen::Vector3d random_planar_offset(Rng& rng, double lo, double hi) {
+  const double angle = rng.uniform(-psm::kPi, psm::kPi);
+  const double length = rng.uniform(lo, hi);
+  return Vector3d(length * std::cos(angle), length * std::sin(angle), 0.0);
+}
+
+Eigen::Vector3d offset_in_workspace(const Eigen::Vector3d& target, Rng& rng, double lo, double hi) {
+  const Vector3d offset = random_planar_offset(rng, lo, hi);
+  const Workspace ws = base_workspace();
+  Vector3d out = target + offset;
+  for (int i = 0; i < 2; ++i) {
+    if (out[i] < ws.low[i] || out[i] > ws.high[i]) out[i] = target[i] - offset[i];
+  }
+  return out;
+}
+
+std::vector<GraspWaypoint> with_double_grasp(const std::vector<GraspWaypoint>& clean, size_t grasp, Rng& rng) {
+  DSP_DEMAND(grasp + 1 < clean.size(), "double_grasp: no grasp waypoint " << grasp);
+  const double rise = rng.uniform(0.02, 0.03);
+  GraspWaypoint miss = clean[grasp];
+  miss.position.z() += rise;
+  std::vector<GraspWaypoint> out(clean.begin(), clean.begin() + grasp);
+  GraspWaypoint close = miss;
+  close.jaw = clean[grasp + 1].jaw;
+  out.insert(out.end(), {miss, close, miss});  // descend too little, close on nothing, reopen
+  out.insert(out.end(), clean.begin() + grasp, clean.end());
+  return out;
+}
+
+std::vector<GraspWaypoint> with_missed_grasp(const std::vector<GraspWaypoint>& clean, size_t grasp, Rng& rng) {
+  DSP_DEMAND(grasp + 1 < clean.size(), "didnt_grasp: no grasp waypoint " << grasp);
+  const double rise = rng.uniform(0.02, 0.03);
+  std::vector<GraspWaypoint> out = clean;
+  out[grasp].position.z() += rise;
+  out[grasp + 1].position.z() += rise;
+  return out;
+}
+
+PsmGraspEnv::~PsmGraspEnv() { destroy(); }
+
+void PsmGraspEnv::destroy() {
+  if (constraint_) {
+    world_->world().removeConstraint(constraint_.get());
+    constraint_.reset();
+  }
+  arm_.reset();
+  world_.reset();
+  object_ = nullptr;
+  proxy_ = nullptr;
+  activated_ = false;
+  closing_ = false;
+  stall_angle_ = 0.0;
+}
+
+const PsmArm& PsmGraspEnv::arm() const {
+  DSP_DEMAND(arm_ != nullptr, task_name() << ": no arm before reset()");
+  return *arm_;
+}
+
+Eigen::Isometry3d PsmGraspEnv::object_pose() const {
+  DSP_DEMAND(object_ != nullptr, task_name() << ": no object before reset()");
+  return from_bt(object_->getWorldTransform());
+}
+
+StepResult PsmGraspEnv::reset(uint64_t seed) {
+  destroy();
+  world_ = std::make_unique<BulletWorld>();
+  arm_ = std::make_unique<PsmArm>(*world_, psm::ArmSide::kPsm1, base_workspace(), PsmArm::RotationMode::kYaw);
+  Isometry3d start = Isometry3d::Identity();
+  start.translation() = start_position();
+  start.linear() = psm::rotation_from_euler_xyz(-90 * psm::kDeg, 0, 90 * psm::kDeg);
+  arm_->reset_to_pose(start);
+  arm_->command_jaw(0.0);
+  start_yaw_ = 90 * psm::kDeg;
+
+  // The grasp proxy: kinematic, no collision response, in no broadphase group.
+  btCollisionShape* dot = world_->own(std::make_unique<btSphereShape>(btScalar(0.001)));
+  proxy_ = world_->add_kinematic(dot, to_bt(arm_->eef_pose()), 0.0);
+  world_->world().removeRigidBody(proxy_);
+  proxy_->setCollisionFlags(proxy_->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+  world_->world().addRigidBody(proxy_, 0, 0);
+
+  Rng rng = Rng(seed).child(std::string(task_name()) + "/scene");
+  object_ = build_objects(rng);
+  // A resting object may sleep (as in PyBullet); kinematic jaw contacts wake it, and attach,
+  // release and teleports wake it explicitly.
+  simulate(kSettleSubsteps);
+  sample_goal(rng);
+  return observe(state_is_finite());
+}
+
+void PsmGraspEnv::update_proxy(bool teleport) {
+  const btTransform pose = to_bt(arm_->eef_pose());
+  proxy_->getMotionState()->setWorldTransform(pose);
+  if (teleport) {
+    proxy_->setWorldTransform(pose);
+    proxy_->setInterpolationWorldTransform(pose);
+  }
+}
+
+bool PsmGraspEnv::touches(PsmArm::Link link, double slack) const {
+  const btCollisionObject* body = arm_->collision_body(link);
+  btDispatcher* dispatcher = world_->world().getDispatcher();
+  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+    const bool pair = (m->getBody0() == body && m->getBody1() == object_) || (m->getBody0() == object_ && m->getBody1() == body);
+    if (!pair) continue;
+    for (int c = 0; c < m->getNumContacts(); ++c) {
+      if (m->getContactPoint(c).getDistance() <= slack) return true;
+    }
+  }
+  return false;
+}
+
+void PsmGraspEnv::jaw_stall() {
+  // Emulates the 2 N jaw motor: a closing jaw stops where both jaws touch the object.
+  if (closing_ && touches(PsmArm::kJaw1, 0.0) && touches(PsmArm::kJaw2, 0.0)) {
+    stall_angle_ = arm_->jaw_angle();
+    arm_->command_jaw(stall_angle_);
+    // Activate at once: a kinematic jaw kicks the light object away within a few substeps, so
+    // the grasp cannot wait for the next step's contact test as SurRoL's does.
+    if (!activated_) {
+      activated_ = true;
+      attach();
+    }
+  }
+}
+
+void PsmGraspEnv::simulate(int substeps) {
+  for (int i = 0; i < substeps; ++i) {
+    arm_->substep();
+    update_proxy(false);
+    world_->step();
+    jaw_stall();
+  }
+}
+
+void PsmGraspEnv::settle(int substeps) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": settle() called before reset()");
+  simulate(substeps);
+}
+
+void PsmGraspEnv::attach() {
+  const btTransform proxy_pose = to_bt(arm_->eef_pose());
+  const btTransform in_proxy = proxy_pose.inverse() * object_->getWorldTransform();
+  // A held object is alone in its simulation island (kinematic bodies do not join islands), so
+  // Bullet would put it to sleep after 2 s of slow motion and it would hang in the air.
+  object_->forceActivationState(DISABLE_DEACTIVATION);
+  constraint_ = std::make_unique<btFixedConstraint>(*proxy_, *object_, in_proxy, btTransform::getIdentity());
+  world_->world().addConstraint(constraint_.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
+  set_link_collisions(false);
+}
+
+void PsmGraspEnv::set_link_collisions(bool enabled) {
+  for (int i = 0; i < PsmArm::kNumCollisionLinks; ++i) {
+    btRigidBody* link = arm_->collision_body(PsmArm::Link(i));
+    link->setIgnoreCollisionCheck(object_, !enabled);
+    object_->setIgnoreCollisionCheck(link, !enabled);
+  }
+  if (!enabled) {
+    // Drop the existing jaw-object manifolds too (their stale points would still be solved); the
+    // object's other pairs get fresh algorithms at the next collision pass, before the solver.
+    world_->world().getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(object_->getBroadphaseHandle(),
+                                                                                   world_->world().getDispatcher());
+  }
+}
+
+void PsmGraspEnv::release() {
+  if (constraint_) {
+    world_->world().removeConstraint(constraint_.get());
+    constraint_.reset();
+    set_link_collisions(true);
+    object_->forceActivationState(ACTIVE_TAG);
+    object_->activate(true);
+  }
+  activated_ = false;
+}
+
+StepResult PsmGraspEnv::step(const VecD& action) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": step() called before reset()");
+  DSP_DEMAND(action.size() == kActDim, task_name() << " expects an action of size " << kActDim << ", got " << action.size());
+  double a[kActDim];
+  for (int i = 0; i < kActDim; ++i) {
+    if (!std::isfinite(action[i])) return observe(false);
+    a[i] = std::clamp(action[i], -1.0, 1.0);
+  }
+  if (!rotation_enabled()) a[3] = 0.0;
+  // _set_action: grasp activation from the previous step's contacts, or release.
+  if (a[4] < 0) {
+    if (!activated_ && touches(PsmArm::kJaw1, kTouchSlack) && touches(PsmArm::kJaw2, kTouchSlack)) {
+      activated_ = true;
+      attach();  // see the header: attached at activation, not at the lift condition
+    }
+  } else if (activated_) {
+    release();
+  }
+  arm_->apply_action(a);
+  closing_ = a[4] < 0;
+  // A held object keeps the jaws at the angle where they stalled on it.
+  if (constraint_ && closing_) arm_->command_jaw(stall_angle_);
+  update_proxy(false);
+  simulate(kSubstepsPerStep);
+  // SurRoL's _step_callback auto-release (neither jaw touches the object) has no counterpart: the
+  // held object does not collide with the arm (see the header) and cannot slip.
+  return observe(state_is_finite());
+}
+
+bool PsmGraspEnv::lifted() const { return task_lifted(); }
+
+bool PsmGraspEnv::success() const { return task_success(); }
+
+void PsmGraspEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": set_object_pose() called before reset()");
+  release();
+  const btTransform pose = to_bt(com_pose);
+  object_->setWorldTransform(pose);
+  object_->setInterpolationWorldTransform(pose);
+  object_->getMotionState()->setWorldTransform(pose);
+  object_->setLinearVelocity(btVector3(0, 0, 0));
+  object_->setAngularVelocity(btVector3(0, 0, 0));
+  object_->activate(true);
+}
+
+double PsmGraspEnv::aligned_yaw(double object_yaw) const {
+  const double a = psm::wrap_angle(object_yaw);
+  const double b = psm::wrap_angle(object_yaw + psm::kPi);
+  return std::abs(psm::wrap_angle(a - start_yaw_)) <= std::abs(psm::wrap_angle(b - start_yaw_)) ? a : b;
+}
+
+bool PsmGraspEnv::state_is_finite() const {
+  const btTransform& t = object_->getWorldTransform();
+  const btQuaternion q = t.getRotation();
+  const btVector3& p = t.getOrigin();
+  const btVector3& v = object_->getLinearVelocity();
+  const btVector3& w = object_->getAngularVelocity();
+  for (double value : {double(p.x()), double(p.y()), double(p.z()), double(q.x()), double(q.y()), double(q.z()),
+                       double(q.w()), double(v.x()), double(v.y()), double(v.z()), double(w.x()), double(w.y()),
+                       double(w.z())}) {
+    if (!std::isfinite(value)) return false;
+  }
+  for (double value : arm_->joints()) {
+    if (!std::isfinite(value)) return false;
+  }
+  return true;
+}
+
+StepResult PsmGraspEnv::observe(bool finite) const {
+  StepResult r;
+  r.observation.resize(kObsDim);
+  double* o = r.observation.data();
+  arm_->write_observation(o);
+  const Vector3d object = object_pose().translation();
+  const Vector3d eef = arm_->eef_position();
+  const Isometry3d wp = waypoint_link_pose();
+  const Vector3d euler = psm::euler_xyz(wp.linear());
+  for (int i = 0; i < 3; ++i) {
+    o[7 + i] = object[i];
+    o[10 + i] = object[i] - eef[i];
+    o[13 + i] = wp.translation()[i];
+    o[16 + i] = euler[i];
+  }
+  r.desired_goal = goal_;
+  r.finite = finite && r.observation.allFinite();
+  r.success = r.finite && task_success();
+  r.reward = r.success ? 0.0 : -1.0;
+  return r;
+}
+
+std::unique_ptr<Expert> PsmGraspEnv::make_expert(int perturbation, Rng& rng) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": make_expert() called before reset()");
+  const OracleParams params = oracle_params();
+  if (perturbation == 0) {
+    return std::make_unique<GraspExpert>(*this, WaypointOracle(clean_waypoints(), params, yaw_target()), std::nullopt);
+  }
+  return std::make_unique<GraspExpert>(*this, WaypointOracle(perturbed_waypoints(perturbation, rng), params, yaw_target()),
+                                       WaypointOracle(clean_waypoints(), params, yaw_target()));
+}
+
+std::vector<double> PsmGraspEnv::state_vector() const {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": state_vector() called before reset()");
+  std::vector<double> out;
+  out.reserve(48);
+  arm_->append_state(out);
+  const btTransform& t = object_->getWorldTransform();
+  const btQuaternion q = t.getRotation();
+  for (const btVector3& v : {t.getOrigin(), object_->getLinearVelocity(), object_->getAngularVelocity()}) {
+    out.insert(out.end(), {double(v.x()), double(v.y()), double(v.z())});
+  }
+  out.insert(out.end(), {double(q.x()), double(q.y()), double(q.z()), double(q.w())});
+  out.insert(out.end(), goal_.data(), goal_.data() + 3);
+  out.push_back(activated_ ? 1.0 : 0.0);
+  out.push_back(constraint_ ? 1.0 : 0.0);
+  out.push_back(stall_angle_);
+  return out;
+}
+
+}  // namespace dspbench
