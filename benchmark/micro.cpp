@@ -14,6 +14,7 @@
 #include "dsp/diffusion_model.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench {
 namespace {
@@ -77,6 +78,32 @@ void network_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Stage1Step)->Apply(network_args);
 BENCHMARK(BM_Sample5)->Apply(network_args);
 BENCHMARK(BM_Stage2Step)->Apply(network_args);
+
+// One GEMM of the training step's shapes: args m, n, k, op(a) transposed, op(b) transposed.
+void BM_Gemm(benchmark::State& state) {
+  const Eigen::Index m = state.range(0), n = state.range(1), k = state.range(2);
+  const bool ta = state.range(3) != 0, tb = state.range(4) != 0;
+  const MatRM a = ta ? MatRM::Random(k, m) : MatRM::Random(m, k);
+  const MatRM b = tb ? MatRM::Random(n, k) : MatRM::Random(k, n);
+  MatRM c(m, n);
+  for (auto _ : state) {
+    nn::gemm(a, ta ? nn::Op::kTranspose : nn::Op::kNone, b, tb ? nn::Op::kTranspose : nn::Op::kNone, c, false);
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOPs"] = benchmark::Counter(2.0 * m * n * k * state.iterations(), benchmark::Counter::kIsRate,
+                                                benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_Gemm)
+    ->ArgNames({"m", "n", "k", "ta", "tb"})
+    ->Args({256, 512, 518, 0, 1})   // fc1/fc2 forward  Y = X·Wᵀ
+    ->Args({256, 512, 384, 0, 1})   // fc0 forward
+    ->Args({256, 512, 512, 0, 0})   // fc1/fc2 dX = dY·W
+    ->Args({512, 518, 256, 1, 0})   // fc1/fc2 dW = dYᵀ·X
+    ->Args({256, 128, 128, 0, 1})   // embedding layers
+    ->Args({256, 5, 518, 0, 1})     // head forward
+    ->Args({5, 518, 256, 1, 0})     // head dW
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 void BM_EnvStep(benchmark::State& state, std::string task) {
   auto env = make_env(task);

@@ -2,15 +2,289 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <type_traits>
+
 #include "core/error.hpp"
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace dspbench::nn {
 
 namespace {
 
+#if defined(__AVX512F__)
+
+// ---------------------------------------------------------------------------------------
+// Packed AVX-512 SGEMM for row-major C (m×n) = op(A) (m×k) · op(B) (k×n).
+//
+// C rows are vectorised along n: a micro-tile is kMR rows × kNR = 32 columns (two zmm per
+// row, 16 accumulators). B is packed per 32-column panel into a k-major, zero-padded block
+// (kc × 32) that stays in L1 while every row panel of A streams past it; A is not packed,
+// its elements are broadcast straight from memory (either storage order). K is split into
+// blocks of at most kMaxKc; each element of C sums its products in increasing k, block by
+// block, so the result depends only on the shapes — never on threads or on call history.
+// ---------------------------------------------------------------------------------------
+
+constexpr int kNR = 32;
+constexpr int kMR = 8;
+constexpr Eigen::Index kMaxKc = 256;
+
+struct AlignedFree {
+  void operator()(float* p) const { std::free(p); }
+};
+
+// Per-thread packing buffer for one B panel; allocated once at its maximal size.
+float* b_panel_buffer() {
+  thread_local std::unique_ptr<float, AlignedFree> buf(
+      static_cast<float*>(std::aligned_alloc(64, sizeof(float) * kMaxKc * kNR)));
+  return buf.get();
+}
+
+inline __mmask16 lane_mask(Eigen::Index valid) {
+  if (valid >= 16) return static_cast<__mmask16>(0xFFFF);
+  if (valid <= 0) return 0;
+  return static_cast<__mmask16>((1u << valid) - 1u);
+}
+
+// bp[kk*32 + c] = B(k0 + kk, j0 + c), zero for c >= nr. B stored k×n (row-major, ldb).
+void pack_b_n(const float* b, Eigen::Index ldb, Eigen::Index kc, Eigen::Index nr, float* bp) {
+  const __mmask16 m0 = lane_mask(nr), m1 = lane_mask(nr - 16);
+  for (Eigen::Index kk = 0; kk < kc; ++kk) {
+    const float* src = b + kk * ldb;
+    _mm512_store_ps(bp + kk * kNR, _mm512_maskz_loadu_ps(m0, src));
+    _mm512_store_ps(bp + kk * kNR + 16, _mm512_maskz_loadu_ps(m1, src + 16));
+  }
+}
+
+// Transpose of a 16×16 block held in 16 zmm (rows in, columns out).
+inline void transpose16(__m512 r[16]) {
+  __m512 t[16];
+  for (int i = 0; i < 16; i += 2) {
+    t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+  }
+  for (int i = 0; i < 16; i += 4) {
+    r[i] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 1] = _mm512_shuffle_ps(t[i], t[i + 2], _MM_SHUFFLE(3, 2, 3, 2));
+    r[i + 2] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(1, 0, 1, 0));
+    r[i + 3] = _mm512_shuffle_ps(t[i + 1], t[i + 3], _MM_SHUFFLE(3, 2, 3, 2));
+  }
+  for (int i = 0; i < 4; ++i) {
+    t[i] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0x88);
+    t[i + 4] = _mm512_shuffle_f32x4(r[i], r[i + 4], 0xDD);
+    t[i + 8] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0x88);
+    t[i + 12] = _mm512_shuffle_f32x4(r[i + 8], r[i + 12], 0xDD);
+  }
+  for (int i = 0; i < 4; ++i) {
+    r[i] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0x88);
+    r[i + 8] = _mm512_shuffle_f32x4(t[i], t[i + 8], 0xDD);
+    r[i + 4] = _mm512_shuffle_f32x4(t[i + 4], t[i + 12], 0x88);
+    r[i + 12] = _mm512_shuffle_f32x4(t[i + 4], t[i + 12], 0xDD);
+  }
+}
+
+// bp[kk*32 + c] = B(k0 + kk, j0 + c) = W(j0 + c, k0 + kk), zero for c >= nr. W stored n×k.
+void pack_b_t(const float* w, Eigen::Index ldw, Eigen::Index kc, Eigen::Index nr, float* bp) {
+  for (int half = 0; half < 2; ++half) {
+    const Eigen::Index c0 = half * 16;
+    const Eigen::Index rows = std::clamp<Eigen::Index>(nr - c0, 0, 16);
+    Eigen::Index kk = 0;
+    for (; kk + 16 <= kc; kk += 16) {
+      __m512 r[16];
+      for (int i = 0; i < 16; ++i) {
+        r[i] = i < rows ? _mm512_loadu_ps(w + (c0 + i) * ldw + kk) : _mm512_setzero_ps();
+      }
+      transpose16(r);
+      for (int i = 0; i < 16; ++i) _mm512_store_ps(bp + (kk + i) * kNR + c0, r[i]);
+    }
+    if (kk < kc) {
+      const __mmask16 km = lane_mask(kc - kk);
+      __m512 r[16];
+      for (int i = 0; i < 16; ++i) {
+        r[i] = i < rows ? _mm512_maskz_loadu_ps(km, w + (c0 + i) * ldw + kk) : _mm512_setzero_ps();
+      }
+      transpose16(r);
+      for (Eigen::Index i = 0; kk + i < kc; ++i) _mm512_store_ps(bp + (kk + i) * kNR + c0, r[i]);
+    }
+  }
+}
+
+// C tile (MR × 32, masked columns) (+)= A rows × packed B panel over kc.
+// kATrans: A(i, kk) at a[kk*lda + i], else at a[i*lda + kk].
+template <int MR, bool kATrans>
+inline void micro_kernel(Eigen::Index kc, const float* __restrict a, Eigen::Index lda, const float* __restrict bp,
+                         float* __restrict c, Eigen::Index ldc, __mmask16 m0, __mmask16 m1, bool load_c) {
+  __m512 c0[MR], c1[MR];
+  if (load_c) {
+#pragma GCC unroll 16
+    for (int r = 0; r < MR; ++r) {
+      c0[r] = _mm512_maskz_loadu_ps(m0, c + r * ldc);
+      c1[r] = _mm512_maskz_loadu_ps(m1, c + r * ldc + 16);
+    }
+  } else {
+#pragma GCC unroll 16
+    for (int r = 0; r < MR; ++r) {
+      c0[r] = _mm512_setzero_ps();
+      c1[r] = _mm512_setzero_ps();
+    }
+  }
+  if constexpr (kATrans) {
+    for (Eigen::Index kk = 0; kk < kc; ++kk) {
+      const __m512 b0 = _mm512_load_ps(bp + kk * kNR);
+      const __m512 b1 = _mm512_load_ps(bp + kk * kNR + 16);
+      const float* ak = a + kk * lda;
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r) {
+        const __m512 av = _mm512_set1_ps(ak[r]);
+        c0[r] = _mm512_fmadd_ps(av, b0, c0[r]);
+        c1[r] = _mm512_fmadd_ps(av, b1, c1[r]);
+      }
+    }
+  } else {
+    const float* ar[MR];
+#pragma GCC unroll 16
+    for (int r = 0; r < MR; ++r) ar[r] = a + r * lda;
+    for (Eigen::Index kk = 0; kk < kc; ++kk) {
+      const __m512 b0 = _mm512_load_ps(bp + kk * kNR);
+      const __m512 b1 = _mm512_load_ps(bp + kk * kNR + 16);
+#pragma GCC unroll 16
+      for (int r = 0; r < MR; ++r) {
+        const __m512 av = _mm512_set1_ps(ar[r][kk]);
+        c0[r] = _mm512_fmadd_ps(av, b0, c0[r]);
+        c1[r] = _mm512_fmadd_ps(av, b1, c1[r]);
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int r = 0; r < MR; ++r) {
+    _mm512_mask_storeu_ps(c + r * ldc, m0, c0[r]);
+    _mm512_mask_storeu_ps(c + r * ldc + 16, m1, c1[r]);
+  }
+}
+
+// micro_kernel for the last rows (< kMR) of a panel.
+template <bool kATrans, int R>
+inline void remainder_rows(Eigen::Index rows, Eigen::Index kc, const float* a, Eigen::Index lda, const float* bp,
+                           float* c, Eigen::Index ldc, __mmask16 m0, __mmask16 m1, bool load_c) {
+  if constexpr (R >= 1) {
+    if (rows == R) {
+      micro_kernel<R, kATrans>(kc, a, lda, bp, c, ldc, m0, m1, load_c);
+    } else {
+      remainder_rows<kATrans, R - 1>(rows, kc, a, lda, bp, c, ldc, m0, m1, load_c);
+    }
+  }
+}
+
+template <bool kATrans>
+void row_panels(Eigen::Index m, Eigen::Index kc, const float* a, Eigen::Index lda, const float* bp, float* c,
+                Eigen::Index ldc, __mmask16 m0, __mmask16 m1, bool load_c) {
+  // Row i of op(A) starts at a + i (transposed storage) or a + i*lda.
+  const Eigen::Index row_step = kATrans ? 1 : lda;
+  Eigen::Index i = 0;
+  for (; i + kMR <= m; i += kMR) {
+    micro_kernel<kMR, kATrans>(kc, a + i * row_step, lda, bp, c + i * ldc, ldc, m0, m1, load_c);
+  }
+  if (i < m) remainder_rows<kATrans, kMR - 1>(m - i, kc, a + i * row_step, lda, bp, c + i * ldc, ldc, m0, m1, load_c);
+}
+
+// Narrow outputs of Y = X·Wᵀ (n ≤ 8, e.g. the head's A columns): C(i, j) is a dot product of
+// row i of X with row j of W, vectorised along k (16-lane partial sums in k order, then a
+// fixed-order horizontal sum). kc-splitting does not apply: k is consumed in one pass.
+template <int C>
+void small_n_nt_cols(Eigen::Index m, Eigen::Index k, const float* a, Eigen::Index lda, const float* w,
+                     Eigen::Index ldw, float* c, Eigen::Index ldc, bool accumulate) {
+  constexpr int R = 4;
+  const __mmask16 tail = lane_mask(k % 16);
+  const Eigen::Index k16 = k - k % 16;
+  auto tile = [&](auto rows_tag, Eigen::Index i) {
+    constexpr int RR = decltype(rows_tag)::value;
+    __m512 acc[RR][C];
+    for (int r = 0; r < RR; ++r)
+      for (int j = 0; j < C; ++j) acc[r][j] = _mm512_setzero_ps();
+    for (Eigen::Index kk = 0; kk < k16; kk += 16) {
+      __m512 wv[C];
+      for (int j = 0; j < C; ++j) wv[j] = _mm512_loadu_ps(w + j * ldw + kk);
+      for (int r = 0; r < RR; ++r) {
+        const __m512 av = _mm512_loadu_ps(a + (i + r) * lda + kk);
+        for (int j = 0; j < C; ++j) acc[r][j] = _mm512_fmadd_ps(av, wv[j], acc[r][j]);
+      }
+    }
+    if (tail) {
+      __m512 wv[C];
+      for (int j = 0; j < C; ++j) wv[j] = _mm512_maskz_loadu_ps(tail, w + j * ldw + k16);
+      for (int r = 0; r < RR; ++r) {
+        const __m512 av = _mm512_maskz_loadu_ps(tail, a + (i + r) * lda + k16);
+        for (int j = 0; j < C; ++j) acc[r][j] = _mm512_fmadd_ps(av, wv[j], acc[r][j]);
+      }
+    }
+    for (int r = 0; r < RR; ++r) {
+      for (int j = 0; j < C; ++j) {
+        const float v = _mm512_reduce_add_ps(acc[r][j]);
+        float& out = c[(i + r) * ldc + j];
+        out = accumulate ? out + v : v;
+      }
+    }
+  };
+  Eigen::Index i = 0;
+  for (; i + R <= m; i += R) tile(std::integral_constant<int, R>{}, i);
+  for (; i < m; ++i) tile(std::integral_constant<int, 1>{}, i);
+}
+
+void small_n_nt(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, const float* w,
+                Eigen::Index ldw, float* c, Eigen::Index ldc, bool accumulate) {
+  for (Eigen::Index j = 0; j < n; j += 4) {
+    const float* wj = w + j * ldw;
+    float* cj = c + j;
+    switch (std::min<Eigen::Index>(4, n - j)) {
+      case 1: small_n_nt_cols<1>(m, k, a, lda, wj, ldw, cj, ldc, accumulate); break;
+      case 2: small_n_nt_cols<2>(m, k, a, lda, wj, ldw, cj, ldc, accumulate); break;
+      case 3: small_n_nt_cols<3>(m, k, a, lda, wj, ldw, cj, ldc, accumulate); break;
+      default: small_n_nt_cols<4>(m, k, a, lda, wj, ldw, cj, ldc, accumulate); break;
+    }
+  }
+}
+
+void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
+                 const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc, bool accumulate) {
+  if (tb && !ta && n <= 8 && k >= 64) {
+    small_n_nt(m, n, k, a, lda, b, ldb, c, ldc, accumulate);
+    return;
+  }
+  float* bp = b_panel_buffer();
+  const Eigen::Index nkb = (k + kMaxKc - 1) / kMaxKc;
+  const Eigen::Index kc_nominal = (k + nkb - 1) / nkb;
+  for (Eigen::Index k0 = 0; k0 < k; k0 += kc_nominal) {
+    const Eigen::Index kc = std::min(kc_nominal, k - k0);
+    const bool load_c = accumulate || k0 > 0;
+    // A's k offset: columns (k0) of row-major A, or rows of the transposed storage.
+    const float* ak = ta ? a + k0 * lda : a + k0;
+    for (Eigen::Index j0 = 0; j0 < n; j0 += kNR) {
+      const Eigen::Index nr = std::min<Eigen::Index>(kNR, n - j0);
+      if (tb) {
+        pack_b_t(b + j0 * ldb + k0, ldb, kc, nr, bp);
+      } else {
+        pack_b_n(b + k0 * ldb + j0, ldb, kc, nr, bp);
+      }
+      const __mmask16 m0 = lane_mask(nr), m1 = lane_mask(nr - 16);
+      if (ta) {
+        row_panels<true>(m, kc, ak, lda, bp, c + j0, ldc, m0, m1, load_c);
+      } else {
+        row_panels<false>(m, kc, ak, lda, bp, c + j0, ldc, m0, m1, load_c);
+      }
+    }
+  }
+}
+
+#else  // !__AVX512F__: Eigen's blocked kernel over thread-local packing buffers.
+
 namespace ei = Eigen::internal;
 
-// Blocking sizes as Eigen's own heuristic chooses them, over thread-local packing buffers.
 class PersistentBlocking : public ei::level3_blocking<float, float> {
  public:
   PersistentBlocking(Eigen::Index rows, Eigen::Index cols, Eigen::Index depth) {
@@ -39,6 +313,8 @@ void run_colmajor(Eigen::Index rows, Eigen::Index cols, Eigen::Index depth, cons
                                             1.0f, blocking, nullptr);
 }
 
+#endif
+
 }  // namespace
 
 void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate) {
@@ -47,8 +323,16 @@ void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, b
   const Eigen::Index k = ta ? a.rows() : a.cols();
   const Eigen::Index n = tb ? b.rows() : b.cols();
   DSP_ASSERT((tb ? b.cols() : b.rows()) == k && c.rows() == m && c.cols() == n, "gemm shapes");
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate) c.setZero();
+    return;
+  }
+#if defined(__AVX512F__)
+  gemm_avx512(m, n, k, a.data(), a.outerStride(), ta, b.data(), b.outerStride(), tb, c.data(), c.outerStride(),
+              accumulate);
+#else
   if (!accumulate) c.setZero();
-  if (m == 0 || n == 0 || k == 0) return;
   // The row-major C (m×n) is, in memory, the column-major Cᵀ (n×m) = op(b)ᵀ·op(a)ᵀ; a
   // row-major operand read column-major is its own transpose, hence the storage orders.
   const float* lhs = b.data();
@@ -63,6 +347,7 @@ void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, b
   } else {
     run_colmajor<Eigen::RowMajor, Eigen::RowMajor>(n, m, k, lhs, ls, rhs, rs, c.data(), cs);
   }
+#endif
 }
 
 }  // namespace dspbench::nn

@@ -1,10 +1,12 @@
 // Row-major float GEMM without per-call heap allocation.
 //
-// Eigen's product operator mallocs its packing buffers (hundreds of KB) on every call; with
-// glibc that can become an mmap/munmap pair per product, which costs up to 3x on the layer
-// sizes here, and a training step is meant not to allocate at all. This wrapper calls
-// Eigen's own blocked kernel (Eigen 3.4 internal API, the version Debian ships) with packing
-// buffers that are kept per thread and only grow.
+// With AVX-512 (the -march=native build on the target machine) this is a packed,
+// register-blocked SGEMM (nn/gemm.cpp): 8×32 micro-tiles of zmm FMAs over B panels packed
+// into one thread-local buffer allocated on first use, plus a dot-product path for narrow
+// Y = X·Wᵀ outputs (n ≤ 8). Without AVX-512 it falls back to Eigen's own blocked kernel
+// (Eigen 3.4 internal API) over thread-local packing buffers that only grow.
+// Either way every element of c sums its k products in a fixed order that depends only on
+// the shapes: results are bit-identical across reruns and independent of thread settings.
 #pragma once
 
 #include "core/tensor.hpp"

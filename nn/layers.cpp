@@ -4,6 +4,10 @@
 
 #include <cmath>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include "core/error.hpp"
 #include "nn/gemm.hpp"
 
@@ -67,9 +71,45 @@ void GroupNorm1d::forward(const ParameterStore& store, const ConstRefRM& x, RefR
                           RefRM y) const {
   DSP_ASSERT(x.cols() == features_ && rstd.cols() == groups_, "GroupNorm1d::forward shapes");
   const Eigen::Index gs = features_ / groups_;
+  const float inv_gs = 1.0f / static_cast<float>(gs);
+#if defined(__AVX512F__)
+  if (gs % 16 == 0) {
+    // One pass per statistic over each 16-lane group: sum, centred sum of squares, then
+    // x_hat and the affine output together.
+    const float* gamma = store.values() + weight_.offset;
+    const float* beta = store.values() + bias_.offset;
+    for (Eigen::Index r = 0; r < x.rows(); ++r) {
+      const float* xr = x.data() + r * x.outerStride();
+      float* xhr = x_hat.data() + r * x_hat.outerStride();
+      float* yr = y.data() + r * y.outerStride();
+      for (Eigen::Index g = 0; g < groups_; ++g) {
+        const Eigen::Index o = g * gs;
+        __m512 s = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) s = _mm512_add_ps(s, _mm512_loadu_ps(xr + o + j));
+        const float mean = _mm512_reduce_add_ps(s) * inv_gs;
+        const __m512 mv = _mm512_set1_ps(mean);
+        __m512 q = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv);
+          q = _mm512_fmadd_ps(d, d, q);
+        }
+        const float var = _mm512_reduce_add_ps(q) * inv_gs;
+        const float rs = 1.0f / std::sqrt(var + eps_);
+        rstd(r, g) = rs;
+        const __m512 rv = _mm512_set1_ps(rs);
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 xh = _mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv), rv);
+          _mm512_storeu_ps(xhr + o + j, xh);
+          _mm512_storeu_ps(yr + o + j,
+                           _mm512_fmadd_ps(xh, _mm512_loadu_ps(gamma + o + j), _mm512_loadu_ps(beta + o + j)));
+        }
+      }
+    }
+    return;
+  }
+#endif
   const auto gamma = store.value(weight_).row(0).array();
   const auto beta = store.value(bias_).row(0).array();
-  const float inv_gs = 1.0f / static_cast<float>(gs);
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
     for (Eigen::Index g = 0; g < groups_; ++g) {
       const auto seg = x.row(r).segment(g * gs, gs).array();
@@ -92,6 +132,41 @@ void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const
   dgamma.setZero();
   dbeta.setZero();
   const float inv_gs = 1.0f / static_cast<float>(gs);
+#if defined(__AVX512F__)
+  if (gs % 16 == 0) {
+    // Per group: pass 1 accumulates dγ, dβ and the two projections of d(x_hat) = dy·γ;
+    // pass 2 rereads dy (dx may alias it: each element is read before it is written).
+    const float* gp = store.values() + weight_.offset;
+    float* dg = store.grads() + weight_.offset;
+    float* db = store.grads() + bias_.offset;
+    for (Eigen::Index r = 0; r < dy.rows(); ++r) {
+      const float* dyr = dy.data() + r * dy.outerStride();
+      const float* xhr = x_hat.data() + r * x_hat.outerStride();
+      float* dxr = dx.data() + r * dx.outerStride();
+      for (Eigen::Index g = 0; g < groups_; ++g) {
+        const Eigen::Index o = g * gs;
+        __m512 s1 = _mm512_setzero_ps(), s2 = _mm512_setzero_ps();
+        for (Eigen::Index j = o; j < o + gs; j += 16) {
+          const __m512 d = _mm512_loadu_ps(dyr + j), xh = _mm512_loadu_ps(xhr + j);
+          _mm512_storeu_ps(dg + j, _mm512_fmadd_ps(d, xh, _mm512_loadu_ps(dg + j)));
+          _mm512_storeu_ps(db + j, _mm512_add_ps(_mm512_loadu_ps(db + j), d));
+          const __m512 dh = _mm512_mul_ps(d, _mm512_loadu_ps(gp + j));
+          s1 = _mm512_add_ps(s1, dh);
+          s2 = _mm512_fmadd_ps(dh, xh, s2);
+        }
+        const __m512 m1 = _mm512_set1_ps(_mm512_reduce_add_ps(s1) * inv_gs);
+        const __m512 m2 = _mm512_set1_ps(_mm512_reduce_add_ps(s2) * inv_gs);
+        const __m512 rv = _mm512_set1_ps(rstd(r, g));
+        for (Eigen::Index j = o; j < o + gs; j += 16) {
+          const __m512 dh = _mm512_mul_ps(_mm512_loadu_ps(dyr + j), _mm512_loadu_ps(gp + j));
+          const __m512 xh = _mm512_loadu_ps(xhr + j);
+          _mm512_storeu_ps(dxr + j, _mm512_mul_ps(_mm512_fnmadd_ps(xh, m2, _mm512_sub_ps(dh, m1)), rv));
+        }
+      }
+    }
+    return;
+  }
+#endif
   for (Eigen::Index r = 0; r < dy.rows(); ++r) {
     const auto dyr = dy.row(r).array();
     const auto xhr = x_hat.row(r).array();
@@ -110,6 +185,44 @@ void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const
   }
 }
 
+namespace {
+
+#if defined(__AVX512F__)
+// GELU in one pass over each row, with the same packet operations (and operation order) as
+// the Eigen array expressions of the generic path: erf via Eigen's rational approximation,
+// exp via Eigen's pexp.
+template <bool kTrain>
+void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
+  namespace ei = Eigen::internal;
+  const __m512 half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
+  const __m512 s = _mm512_set1_ps(static_cast<float>(M_SQRT1_2));
+  const __m512 mhalf = _mm512_set1_ps(-0.5f), inv_sqrt_2pi = _mm512_set1_ps(0.3989422804014327f);
+  const Eigen::Index cols = x.cols();
+  for (Eigen::Index r = 0; r < x.rows(); ++r) {
+    const float* xr = x.data() + r * x.outerStride();
+    float* yr = y.data() + r * y.outerStride();
+    float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
+    for (Eigen::Index j = 0; j < cols; j += 16) {
+      const __mmask16 m = cols - j >= 16 ? static_cast<__mmask16>(0xFFFF)
+                                         : static_cast<__mmask16>((1u << (cols - j)) - 1u);
+      const __m512 xv = _mm512_maskz_loadu_ps(m, xr + j);
+      const __m512 e = ei::generic_fast_erf_float(_mm512_mul_ps(xv, s));
+      if constexpr (kTrain) {
+        const __m512 phi = _mm512_mul_ps(half, _mm512_add_ps(one, e));
+        _mm512_mask_storeu_ps(yr + j, m, _mm512_mul_ps(xv, phi));
+        const __m512 g = _mm512_mul_ps(_mm512_mul_ps(xv, inv_sqrt_2pi),
+                                       ei::pexp(_mm512_mul_ps(_mm512_mul_ps(mhalf, xv), xv)));
+        _mm512_mask_storeu_ps(dr + j, m, _mm512_add_ps(phi, g));
+      } else {
+        _mm512_mask_storeu_ps(yr + j, m, _mm512_mul_ps(_mm512_mul_ps(half, xv), _mm512_add_ps(one, e)));
+      }
+    }
+  }
+}
+#endif
+
+}  // namespace
+
 void activation_forward(Activation a, const ConstRefRM& x, RefRM y) {
   const auto xa = x.array();
   switch (a) {
@@ -123,7 +236,11 @@ void activation_forward(Activation a, const ConstRefRM& x, RefRM y) {
       y.array() = (xa > 0.0f).select(xa, kLeakySlope * xa);
       break;
     case Activation::kGELU:
+#if defined(__AVX512F__)
+      gelu_rows<false>(x, y, nullptr);
+#else
       y.array() = 0.5f * xa * (1.0f + (xa * static_cast<float>(M_SQRT1_2)).erf());
+#endif
       break;
     case Activation::kTanh:
       y.array() = xa.tanh();
@@ -151,10 +268,14 @@ void activation_forward_train(Activation a, const ConstRefRM& x, RefRM y, RefRM 
       break;
     case Activation::kGELU: {
       // gelu(x) = x·Φ(x); gelu'(x) = Φ(x) + x·φ(x). Φ is kept in dydx, then completed.
+#if defined(__AVX512F__)
+      gelu_rows<true>(x, y, &dydx);
+#else
       const float inv_sqrt_2pi = 0.3989422804014327f;
       dydx.array() = 0.5f * (1.0f + (xa * static_cast<float>(M_SQRT1_2)).erf());
       y.array() = xa * dydx.array();
       dydx.array() += xa * inv_sqrt_2pi * (-0.5f * xa * xa).exp();
+#endif
       break;
     }
     case Activation::kTanh:
