@@ -22,5 +22,8 @@ Subcommand add_train(CLI::App& app);
 Subcommand add_threshold(CLI::App& app);
 Subcommand add_sweep(CLI::App& app);
 Subcommand add_report(CLI::App& app);
+Subcommand add_stats(CLI::App& app);    // benchmark/cli_stats.cpp
+Subcommand add_compare(CLI::App& app);  // benchmark/cli_stats.cpp
+Subcommand add_page(CLI::App& app);     // benchmark/cli_stats.cpp
 
 }  // namespace dspbench::cli

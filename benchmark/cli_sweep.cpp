@@ -3,60 +3,121 @@
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "benchmark/grid.hpp"
 #include "benchmark/sweep.hpp"
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/profile.hpp"
+#include "report/page.hpp"
 
 namespace dspbench::cli {
 
+namespace {
+// Per-artefact files (and the NeedleReach table) from results_dir/results.csv.
+int write_reports(const Grid& grid, const std::string& results, const Profile& profile, const std::string& only,
+                  bool quiet_missing) {
+  int total_missing = 0;
+  const bool have_results = file_exists(results + "/results.csv");
+  if (have_results && (only.empty() || only == "needle_reach"))
+    for (const auto& path : write_tables(results, profile.name)) std::printf("table: %s\n", path.c_str());
+  for (const auto& artefact : grid.artefacts) {
+    if (!only.empty() && artefact.name != only) continue;
+    int missing = 0;
+    for (const auto& path : write_artefact(grid, artefact.name, results, profile, missing))
+      std::printf("%s: %s\n", artefact.kind.c_str(), path.c_str());
+    if (missing && !quiet_missing)
+      std::printf("  %s: %d runnable cells have fewer finished seeds than the profile's %zu\n", artefact.name.c_str(),
+                  missing, profile.seeds.size());
+    total_missing += missing;
+  }
+  // The whole report (paper tables, figures, claims, HTML page) once everything is aggregated.
+  if (have_results && only.empty()) {
+    const report::ReportFiles page = report::write_report(results, profile.name);
+    for (const auto& note : page.notes) std::printf("report: %s\n", note.c_str());
+    std::printf("report: %s (%d tables, %d figures)\n", page.page.c_str(), page.tables, page.figures);
+  }
+  return total_missing;
+}
+
+std::vector<std::string> keys_of(const std::vector<PlannedCell>& cells) {
+  std::vector<std::string> keys;
+  for (const auto& c : cells) keys.push_back(c.key);
+  return keys;
+}
+}  // namespace
+
 Subcommand add_sweep(CLI::App& app) {
   struct Args {
-    std::string grid = "paper", profile = "quick", results = "results";
+    std::string grid = "paper", profile = "quick", results = "results", only, shard = "1/1";
     int jobs = 2;
-    bool dry_run = false;
+    bool dry_run = false, collect = false, quiet = false;
   };
   auto a = std::make_shared<Args>();
-  auto* sub = app.add_subcommand("sweep", "Run the cells of a grid (cached, resumable) and write the tables");
-  sub->add_option("--grid", a->grid, "Grid: 'paper' (built in)")->capture_default_str();
+  auto* sub = app.add_subcommand("sweep", "Run the cells of a grid (cached, resumable, shardable) and write the tables");
+  sub->add_option("--grid", a->grid, "Grid: 'paper' (grids/paper.toml, built in) or a .toml file")->capture_default_str();
   sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();
-  sub->add_option("--results", a->results, "Results directory (cache, results.csv, tables/)")->capture_default_str();
+  sub->add_option("--results", a->results, "Results directory (cells/, results.csv, artefacts/, tables/); may be shared by shards")
+      ->capture_default_str();
+  sub->add_option("--only", a->only, "Only the cells of this artefact (e.g. baselines)");
+  sub->add_option("--shard", a->shard, "Run shard I of N (1-based; cells sorted by key, dealt round robin)")
+      ->capture_default_str();
   sub->add_option("--jobs", a->jobs, "Cells run at once, one core each")->capture_default_str();
-  sub->add_flag("--dry-run", a->dry_run, "Only print the cell count");
+  sub->add_flag("--dry-run", a->dry_run, "Print the cell counts per artefact and the estimated CPU-hours; run nothing");
+  sub->add_flag("--collect", a->collect,
+                "Compute nothing: merge every finished cell in --results into results.csv and write the artefacts");
+  sub->add_flag("--quiet", a->quiet, "No progress lines");
   return {sub, [a] {
-            DSP_DEMAND(a->grid == "paper", "unknown grid '" << a->grid << "' (known: paper)");
             DSP_DEMAND(a->jobs > 0, "--jobs must be positive, got " << a->jobs);
+            const auto [shard_index, shard_count] = parse_shard(a->shard);
+            const Grid grid = load_grid(a->grid);
             const Profile profile = load_profile(a->profile);
-            const auto cells = paper_grid(profile);
+            const auto all = plan_cells(grid, profile);
+            const auto selected = a->only.empty() ? all : plan_cells(grid, profile, a->only);
+            const auto mine = shard_cells(selected, shard_index, shard_count);
+            if (a->dry_run) {
+              std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
+              return 0;
+            }
             SweepOptions options;
             options.results_dir = a->results;
             options.jobs = a->jobs;
-            options.dry_run = a->dry_run;
-            const SweepSummary summary = run_sweep(cells, profile, options);
-            if (a->dry_run) {
-              std::printf("%d cells in grid '%s' on profile '%s'\n", summary.total, a->grid.c_str(),
-                          profile.name.c_str());
-              return 0;
+            options.quiet = a->quiet;
+            options.collect_only = a->collect;
+            const SweepSummary s = run_sweep(mine, keys_of(all), profile, options);
+            std::printf("%d cells: %d cached, %d computed, %d failed, %d skipped", s.total, s.cached, s.computed,
+                        s.failed, s.skipped);
+            if (s.recomputed_corrupt) std::printf(", %d corrupt files recomputed", s.recomputed_corrupt);
+            if (a->collect) std::printf(", %d missing", s.missing);
+            std::printf("\n");
+            if (!s.skips.empty()) {
+              std::printf("skipped (not dropped):\n");
+              for (const auto& line : s.skips) std::printf("  skipped: %s\n", line.c_str());
             }
-            std::printf("%d cells: %d cached, %d computed, %d failed\n", summary.total, summary.cached,
-                        summary.computed, summary.failed);
-            for (const auto& f : summary.failures) std::printf("  failed: %s\n", f.c_str());
-            for (const auto& path : write_tables(a->results, profile.name)) std::printf("table: %s\n", path.c_str());
-            std::printf("results: %s/results.csv\n", a->results.c_str());
-            return summary.failed ? 4 : 0;
+            write_reports(grid, a->results, profile, a->only, false);
+            std::printf("results: %s/results.csv (%d rows)\n", a->results.c_str(), s.results_rows);
+            for (const auto& f : s.failures) std::printf("  failed: %s\n", f.c_str());
+            if (s.failed) return 4;
+            return a->collect && s.missing ? 3 : 0;
           }};
 }
 
 Subcommand add_report(CLI::App& app) {
   struct Args {
-    std::string results = "results", profile = "quick";
+    std::string results = "results", profile = "quick", grid = "paper", only;
   };
   auto a = std::make_shared<Args>();
-  auto* sub = app.add_subcommand("report", "Write the tables from an existing results directory");
+  auto* sub = app.add_subcommand("report", "Write the tables and figure data from an existing results directory");
   sub->add_option("--results", a->results, "Results directory")->capture_default_str();
-  sub->add_option("--profile", a->profile, "Profile named in captions")->capture_default_str();
+  sub->add_option("--profile", a->profile, "Profile the results were computed with")->capture_default_str();
+  sub->add_option("--grid", a->grid, "Grid declaring the artefacts")->capture_default_str();
+  sub->add_option("--only", a->only,
+                  "Only this artefact; exits with status 3 when one of its runnable cells has no finished result");
   return {sub, [a] {
-            for (const auto& path : write_tables(a->results, a->profile)) std::printf("table: %s\n", path.c_str());
-            return 0;
+            const Grid grid = load_grid(a->grid);
+            if (!a->only.empty()) grid.artefact(a->only);
+            const Profile profile = load_profile(a->profile);
+            const int missing = write_reports(grid, a->results, profile, a->only, false);
+            return !a->only.empty() && missing ? 3 : 0;
           }};
 }
 

@@ -4,8 +4,12 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <set>
+#include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
@@ -13,11 +17,12 @@
 #include "core/parallel.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
+#include "report/stats.hpp"
 
 namespace dspbench {
 
 namespace {
-constexpr const char* kDoneMarker = "# done\n";
+constexpr const char* kDonePrefix = "# done ";
 
 std::string cell_label(const CellConfig& c) {
   std::string label;
@@ -25,105 +30,357 @@ std::string cell_label(const CellConfig& c) {
   return label;
 }
 
-// A cached cell is a CSV (header + one row) ending in the done marker, written atomically.
-bool read_cached_row(const std::string& path, std::string& header, std::string& row) {
-  if (!file_exists(path)) return false;
-  const std::string text = read_file(path);
-  if (text.size() < std::char_traits<char>::length(kDoneMarker) ||
-      text.compare(text.size() - std::char_traits<char>::length(kDoneMarker), std::string::npos, kDoneMarker) != 0)
-    return false;
-  const size_t first = text.find('\n');
-  const size_t second = text.find('\n', first + 1);
-  if (first == std::string::npos || second == std::string::npos) return false;
-  header = text.substr(0, first);
-  row = text.substr(first + 1, second - first - 1);
-  return !row.empty();
+std::string hours(double seconds) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f", seconds / 3600.0);
+  return buffer;
 }
-}  // namespace
 
-std::vector<CellConfig> paper_grid(const Profile& profile) {
-  std::vector<CellConfig> cells;
-  const auto table = report::needle_reach_table();
-  for (const auto& cell : table.cells) {
-    for (uint64_t seed : profile.seeds) {
-      CellConfig c;
-      c.task = cell.task;
-      c.method = cell.method;
-      c.clean = cell.clean;
-      c.perturbed = cell.perturbed;
-      c.noise = cell.noise;
-      c.seed = seed;
-      cells.push_back(c);
-    }
+std::string duration(double seconds) {
+  char buffer[32];
+  const long s = static_cast<long>(seconds + 0.5);
+  if (s >= 3600) std::snprintf(buffer, sizeof(buffer), "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  else if (s >= 60) std::snprintf(buffer, sizeof(buffer), "%ldm%02lds", s / 60, s % 60);
+  else std::snprintf(buffer, sizeof(buffer), "%lds", s);
+  return buffer;
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cell += c;
+    } else if (c == '"') quoted = true;
+    else if (c == ',') cells.push_back(cell), cell.clear();
+    else cell += c;
   }
+  cells.push_back(cell);
   return cells;
 }
 
-SweepSummary run_sweep(const std::vector<CellConfig>& cells, const Profile& profile, const SweepOptions& options) {
-  for (const auto& c : cells) c.validate();
+std::string column_of(const std::string& header, const std::string& row, const std::string& name) {
+  const auto names = split_csv(header);
+  const auto values = split_csv(row);
+  for (size_t i = 0; i < names.size() && i < values.size(); ++i)
+    if (names[i] == name) return values[i];
+  return "";
+}
+
+// The paper's aggregate row for the same column: "t|NeedlePick|c" → "t|Aggregate|c".
+std::string replace_task(std::string key, const std::string& task) {
+  const std::string from = "|" + task + "|";
+  const size_t at = key.find(from);
+  if (at != std::string::npos) key.replace(at, from.size(), "|Aggregate|");
+  return key;
+}
+
+std::string fixed4(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4f", x);
+  return buffer;
+}
+}  // namespace
+
+std::string cell_file_text(const ResultRow& row) {
+  const std::string body = to_csv({row});
+  return body + kDonePrefix + hex_digest(body) + "\n";
+}
+
+bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row) {
+  if (!file_exists(path)) return false;
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const Error&) {
+    return false;
+  }
+  const size_t first = text.find('\n');
+  if (first == std::string::npos) return false;
+  const size_t second = text.find('\n', first + 1);
+  if (second == std::string::npos) return false;
+  const std::string body = text.substr(0, second + 1);
+  const std::string marker = text.substr(second + 1);
+  if (marker != std::string(kDonePrefix) + hex_digest(body) + "\n") return false;  // partial, corrupt or trailing bytes
+  header = text.substr(0, first);
+  row = text.substr(first + 1, second - first - 1);
+  if (row.empty()) return false;
+  return column_of(header, row, "config_hash") == key;
+}
+
+int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys) {
+  const std::string cell_dir = results_dir + "/cells";
+  std::vector<std::string> keys = grid_keys;
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::string header, text;
+  int rows = 0;
+  for (const auto& key : keys) {
+    std::string h, row;
+    if (!read_cell_file(cell_dir + "/" + key + ".csv", key, h, row)) continue;
+    if (header.empty()) header = h;
+    if (h != header) continue;  // rows of another result format are not mixed in
+    text += row + "\n";
+    ++rows;
+  }
+  if (rows) write_file_atomically(results_dir + "/results.csv", header + "\n" + text);
+  return rows;
+}
+
+SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<std::string>& grid_keys,
+                       const Profile& profile, const SweepOptions& options) {
   SweepSummary summary;
   summary.total = static_cast<int>(cells.size());
-  if (options.dry_run) return summary;
   const std::string cell_dir = options.results_dir + "/cells";
   make_directories(cell_dir);
 
-  std::vector<std::string> keys;
   std::vector<int> todo;
+  double todo_cost = 0;
   for (size_t i = 0; i < cells.size(); ++i) {
-    keys.push_back(cell_key(cells[i], profile));
+    const PlannedCell& c = cells[i];
+    if (!c.skip_reason.empty()) {
+      ++summary.skipped;
+      summary.skips.push_back(cell_label(c.config) + ": " + c.skip_reason);
+      continue;
+    }
+    const std::string path = cell_dir + "/" + c.key + ".csv";
     std::string header, row;
-    if (read_cached_row(cell_dir + "/" + keys.back() + ".csv", header, row)) ++summary.cached;
-    else todo.push_back(static_cast<int>(i));
+    if (read_cell_file(path, c.key, header, row)) {
+      ++summary.cached;
+      continue;
+    }
+    if (file_exists(path)) {
+      ++summary.recomputed_corrupt;
+      if (!options.quiet) std::fprintf(stderr, "sweep: %s is partial or corrupt; recomputing\n", path.c_str());
+    }
+    if (options.collect_only) {
+      ++summary.missing;
+      continue;
+    }
+    todo.push_back(static_cast<int>(i));
+    todo_cost += c.cost_seconds;
   }
+  const int runnable = summary.total - summary.skipped;
+
+  // Test hook: cells whose label contains $DSPBENCH_SWEEP_FAIL throw, to exercise keep-going.
+  const char* fail_env = std::getenv("DSPBENCH_SWEEP_FAIL");
+  const std::string fail_match = fail_env ? fail_env : "";
 
   std::mutex lock;
-  std::atomic<int> done{0};
+  int finished = 0;
+  double finished_cost = 0;
   const auto started = std::chrono::steady_clock::now();
+  auto progress = [&](const char* what, const std::string& label) {  // call with `lock` held
+    if (options.quiet) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::string eta = "?";
+    if (finished_cost > 0) eta = duration(elapsed / finished_cost * std::max(0.0, todo_cost - finished_cost));
+    else if (todo_cost > 0) eta = "~" + duration(todo_cost / std::max(1, options.jobs));
+    std::fprintf(stderr, "[%d/%d] elapsed %s, ETA %s, %s %s\n", summary.cached + finished, runnable,
+                 duration(elapsed).c_str(), eta.c_str(), what, label.c_str());
+    std::fflush(stderr);
+  };
   parallel_for(static_cast<int>(todo.size()), options.jobs, [&](int k) {
-    const CellConfig& cell = cells[todo[k]];
-    const std::string path = cell_dir + "/" + keys[todo[k]] + ".csv";
+    const PlannedCell& cell = cells[todo[k]];
+    const std::string label = cell_label(cell.config);
+    {
+      std::lock_guard<std::mutex> guard(lock);
+      progress("running", label);
+    }
+    std::string failure;
     try {
-      CellRun run = run_cell(cell, profile, 1);
-      if (!run.filter_log.empty()) write_file_atomically(cell_dir + "/" + keys[todo[k]] + ".filter.csv", filter_log_csv(run.filter_log));
-      write_file_atomically(path, to_csv({run.row}) + kDoneMarker);
-      std::lock_guard<std::mutex> guard(lock);
-      ++summary.computed;
-      if (run.row.get("status") != "ok") summary.failures.push_back(cell_label(cell) + ": " + run.row.get("failure"));
+      DSP_DEMAND(fail_match.empty() || label.find(fail_match) == std::string::npos,
+                 "injected failure (DSPBENCH_SWEEP_FAIL)");
+      CellRun run = run_cell(cell.config, profile, 1);
+      DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
+      // The filter log first, the row (with its done marker) last: a finished row implies its log.
+      if (!run.filter_log.empty())
+        write_file_atomically(cell_dir + "/" + cell.key + ".filter.csv", filter_log_csv(run.filter_log));
+      write_file_atomically(cell_dir + "/" + cell.key + ".csv", cell_file_text(run.row));
+      if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> guard(lock);
-      summary.failures.push_back(cell_label(cell) + ": " + e.what());
+      failure = e.what();
     }
-    const int finished = ++done;
-    if (!options.quiet) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      const double eta = elapsed / finished * (static_cast<double>(todo.size()) - finished);
-      std::lock_guard<std::mutex> guard(lock);
-      std::fprintf(stderr, "[%d/%zu] elapsed %.0fs, ETA %.0fs, last: %s\n", finished + summary.cached, cells.size(),
-                   elapsed, eta, cell_label(cell).c_str());
-    }
+    std::lock_guard<std::mutex> guard(lock);
+    ++finished;
+    finished_cost += cell.cost_seconds;
+    if (failure.empty()) ++summary.computed;
+    else summary.failures.push_back(label + ": " + failure);
+    progress(failure.empty() ? "done" : "FAILED", label);
   });
   summary.failed = static_cast<int>(summary.failures.size());
-
-  // results.csv: every finished cell in this directory (also other shards'), sorted by key.
-  std::vector<std::pair<std::string, std::string>> rows;
-  std::string header;
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(cell_dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() < 5 || name.find(".filter.") != std::string::npos || entry.path().extension() != ".csv") continue;
-    std::string h, row;
-    if (!read_cached_row(entry.path().string(), h, row)) continue;
-    if (header.empty()) header = h;
-    if (h != header) continue;  // rows of another result format version are not mixed in
-    rows.emplace_back(entry.path().stem().string(), row);
-  }
-  std::sort(rows.begin(), rows.end());
-  if (!rows.empty()) {
-    std::string text = header + "\n";
-    for (const auto& [key, row] : rows) text += row + "\n";
-    write_file_atomically(options.results_dir + "/results.csv", text);
-  }
+  std::sort(summary.failures.begin(), summary.failures.end());
+  summary.results_rows = write_results_csv(options.results_dir, grid_keys);
   return summary;
+}
+
+std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cells, const Profile& profile,
+                           const std::string& only, int shard_index, int shard_count) {
+  struct Count {
+    int runnable = 0, skipped = 0;
+    double seconds = 0, skipped_seconds = 0;
+  };
+  std::map<std::string, Count> per;
+  Count total;
+  std::map<std::string, int> reasons;
+  for (const auto& c : cells) {
+    const bool skip = !c.skip_reason.empty();
+    for (const auto& a : c.artefacts) {
+      Count& n = per[a];
+      (skip ? n.skipped : n.runnable)++;
+      (skip ? n.skipped_seconds : n.seconds) += c.cost_seconds;
+    }
+    (skip ? total.skipped : total.runnable)++;
+    (skip ? total.skipped_seconds : total.seconds) += c.cost_seconds;
+    if (skip) reasons[c.skip_reason]++;
+  }
+  std::ostringstream out;
+  out << "grid " << grid.source << ", profile '" << profile.name << "' (" << profile.seeds.size() << " seeds)";
+  if (!only.empty()) out << ", only " << only;
+  if (shard_count > 1) out << ", shard " << shard_index << "/" << shard_count;
+  out << "\n";
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-16s %9s %9s %11s %14s\n", "artefact", "runnable", "skipped", "CPU-hours",
+                "+skipped CPU-h");
+  out << line;
+  for (const auto& a : grid.artefacts) {
+    if (!per.count(a.name)) continue;
+    const Count& n = per[a.name];
+    std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s\n", a.name.c_str(), n.runnable, n.skipped,
+                  hours(n.seconds).c_str(), hours(n.skipped_seconds).c_str());
+    out << line;
+  }
+  std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s\n", "total (unique)", total.runnable, total.skipped,
+                hours(total.seconds).c_str(), hours(total.skipped_seconds).c_str());
+  out << line;
+  out << total.runnable + total.skipped << " cells (cell x seed, each shared cell counted once): " << total.runnable
+      << " runnable, " << total.skipped << " skipped; estimated " << hours(total.seconds)
+      << " CPU-hours for the runnable cells, " << hours(total.seconds + total.skipped_seconds)
+      << " with every declared task\n";
+  for (const auto& [reason, n] : reasons) out << "  skipped " << n << ": " << reason << "\n";
+  return out.str();
+}
+
+std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
+                                        const Profile& profile, int& missing) {
+  const Artefact& artefact = grid.artefact(name);
+  missing = 0;
+  std::vector<report::ResultRecord> results;
+  if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv");
+  const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
+  std::map<std::string, report::PaperValue> reported;
+  if (file_exists(reported_path)) reported = report::read_reported(reported_path);
+
+  auto matches = [](const report::ResultRecord& r, const CellConfig& c) {
+    const KeyValues id = c.identity();
+    auto get = [&](const char* k) {
+      for (const auto& [name, value] : id)
+        if (name == k) return value;
+      return std::string();
+    };
+    return r.task == c.task && r.method == c.method && r.clean == c.clean && r.perturbed == c.perturbed &&
+           r.noise == get("noise") && r.threshold == get("threshold") && r.mode == get("mode");
+  };
+  auto setting_of = [](const CellConfig& c) {
+    return "(" + std::to_string(c.clean) + "," + std::to_string(c.perturbed) + ") " + (c.perturbed ? c.noise : "clean");
+  };
+  Rng rng(derive_seed(0, "artefact." + name));
+  std::ostringstream out;
+  out << "artefact,setting,method,task,clean,perturbed,noise,threshold,mode,status,n_runs,n_failed,iqm,ci_low,ci_high,"
+         "paper,paper_ci,paper_key\n";
+  // Per (setting, label): the tasks' score columns, for an aggregate row over tasks.
+  std::map<std::pair<std::string, std::string>, std::vector<std::vector<double>>> groups;
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> group_keys;
+  std::vector<std::pair<std::string, std::string>> group_order;
+  for (const auto& cell : artefact.cells) {
+    const CellConfig& c = cell.config;
+    std::vector<double> scores;
+    int failed = 0;
+    for (const auto& r : results)
+      if (matches(r, c)) {
+        scores.push_back(r.success_rate);
+        failed += r.status != "ok";
+      }
+    std::string status = cell.skip_reason.empty() ? (scores.empty() ? "missing" : "ok") : "skipped: " + cell.skip_reason;
+    if (cell.skip_reason.empty() && scores.size() < profile.seeds.size()) ++missing;
+    std::string stats = ",,";
+    if (!scores.empty()) {
+      const auto matrix = report::ScoreMatrix::from_task_columns({scores}, {c.task});
+      Rng cell_rng = rng.child(cell_label(c));
+      const auto ci = report::bootstrap_ci(matrix, [](const report::ScoreMatrix& m) { return report::iqm(m); },
+                                           cell_rng, 10000);
+      stats = fixed4(ci.point) + "," + fixed4(ci.low) + "," + fixed4(ci.high);
+    }
+    std::string paper = ",";
+    if (!cell.paper_key.empty()) {
+      const auto it = reported.find(cell.paper_key);
+      if (it != reported.end()) paper = it->second.value + "," + it->second.ci;
+    }
+    const auto id = c.identity();
+    out << artefact.name << ",\"" << setting_of(c) << "\"," << csv_escape(cell.label) << "," << c.task << "," << c.clean
+        << "," << c.perturbed << "," << id[4].second << "," << id[5].second << "," << id[6].second << ","
+        << csv_escape(status) << "," << scores.size() << "," << failed << "," << stats << "," << paper << ","
+        << csv_escape(cell.paper_key) << "\n";
+    const auto group = std::make_pair(setting_of(c), cell.label);
+    if (!groups.count(group)) group_order.push_back(group);
+    if (!scores.empty()) groups[group].push_back(scores);
+    else groups[group];
+    group_keys[group].insert(replace_task(cell.paper_key, c.task));
+  }
+  // Aggregate over tasks (rectangular: the same number of runs on every task with results).
+  for (const auto& group : group_order) {
+    auto columns = groups[group];
+    if (columns.size() < 2) continue;
+    size_t runs = columns.front().size();
+    for (const auto& col : columns) runs = std::min(runs, col.size());
+    for (auto& col : columns) col.resize(runs);
+    const auto matrix = report::ScoreMatrix::from_task_columns(columns);
+    Rng agg_rng = rng.child("aggregate " + group.first + " " + group.second);
+    const auto ci = report::bootstrap_ci(matrix, [](const report::ScoreMatrix& m) { return report::iqm(m); }, agg_rng,
+                                         10000);
+    std::string paper = ",", key;
+    if (group_keys[group].size() == 1) {
+      key = *group_keys[group].begin();
+      const auto it = reported.find(key);
+      if (it != reported.end()) paper = it->second.value + "," + it->second.ci;
+      else key.clear();
+    }
+    out << artefact.name << ",\"" << group.first << "\"," << csv_escape(group.second) << ",Aggregate,,,,,,ok,"
+        << runs * columns.size() << ",," << fixed4(ci.point) << "," << fixed4(ci.low) << "," << fixed4(ci.high) << ","
+        << paper << "," << csv_escape(key) << "\n";
+  }
+  const std::string dir = results_dir + "/artefacts";
+  make_directories(dir);
+  std::vector<std::string> written = {dir + "/" + artefact.name + ".csv"};
+  write_file_atomically(written.back(), out.str());
+
+  // A figure's data: the filter log of every finished DSP cell × seed, long format.
+  if (artefact.kind == "figure") {
+    std::ostringstream data;
+    data << "task,noise,threshold,mode,seed,step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,"
+            "precision,kept_fraction,threshold_value\n";
+    for (const auto& cell : artefact.cells) {
+      if (cell.config.method != "dsp" || !cell.skip_reason.empty()) continue;
+      for (uint64_t seed : profile.seeds) {
+        CellConfig c = cell.config;
+        c.seed = seed;
+        const std::string path = results_dir + "/cells/" + cell_key(c, profile) + ".filter.csv";
+        if (!file_exists(path)) continue;
+        std::istringstream in(read_file(path));
+        std::string line;
+        std::getline(in, line);  // header
+        while (std::getline(in, line))
+          data << c.task << "," << c.noise << "," << c.threshold << "," << c.mode << "," << seed << "," << line << "\n";
+      }
+    }
+    written.push_back(dir + "/" + artefact.name + ".data.csv");
+    write_file_atomically(written.back(), data.str());
+  }
+  return written;
 }
 
 std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name) {

@@ -1,32 +1,53 @@
-// The harness: a grid of cells, each cached under a key of its full config and code version.
+// The harness: the cells of a grid, each cell × seed cached under a key of its full config and
+// the code version (results_dir/cells/<key>.csv, written atomically, done marker last).
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "benchmark/cell.hpp"
+#include "benchmark/grid.hpp"
 #include "core/profile.hpp"
 
 namespace dspbench {
 
 struct SweepOptions {
   std::string results_dir;
-  int jobs = 1;           // cells at once, one core each
-  bool dry_run = false;
-  bool quiet = false;
+  int jobs = 1;            // cells at once, one core each
+  bool quiet = false;      // no progress lines
+  bool collect_only = false;  // compute nothing; only merge what is finished into results.csv
 };
 
 struct SweepSummary {
-  int total = 0, cached = 0, computed = 0, failed = 0;
-  std::vector<std::string> failures;  // "cell: reason"
+  int total = 0, skipped = 0, cached = 0, computed = 0, failed = 0, missing = 0;
+  int recomputed_corrupt = 0;           // cell files that were partial or corrupt
+  std::vector<std::string> failures;    // "cell: reason"
+  std::vector<std::string> skips;       // "cell: reason"
+  int results_rows = 0;                 // rows written to results.csv
 };
 
-// The built-in grid: every cell the paper's tables need that existing tasks allow.
-std::vector<CellConfig> paper_grid(const Profile& profile);
+// A cell file is header, one row and "# done <digest of the two lines>". Returns false for a
+// missing, partial or corrupt file, or one whose config_hash is not `key`.
+bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row);
+std::string cell_file_text(const ResultRow& row);
 
-// Runs every cell not yet cached in results_dir/cells/, keeps going past failures, then writes
-// results_dir/results.csv (every finished row, sorted by cell key).
-SweepSummary run_sweep(const std::vector<CellConfig>& cells, const Profile& profile, const SweepOptions& options);
+// Runs every runnable cell of `cells` not yet cached, keeps going past failures, then writes
+// results_dir/results.csv: every finished row whose key is in `grid_keys`, sorted by key —
+// whichever process (shard, node) computed it.
+SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<std::string>& grid_keys,
+                       const Profile& profile, const SweepOptions& options);
+// The merge step alone; returns the number of rows written.
+int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys);
+
+// The --dry-run text: per-artefact runnable/skipped counts and estimated CPU-hours.
+std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cells, const Profile& profile,
+                           const std::string& only, int shard_index, int shard_count);
+
+// Writes results_dir/artefacts/<name>.csv (one row per declared cell: runs, IQM with a
+// stratified-bootstrap 95% CI, the paper's value) and, for a figure, its data file(s).
+// Returns the files written; `missing` counts runnable cells without a finished row.
+std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
+                                        const Profile& profile, int& missing);
 
 // Writes results_dir/tables/*.{csv,tex} from results_dir/results.csv; returns the files written.
 std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name);

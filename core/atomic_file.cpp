@@ -26,7 +26,10 @@ void fsync_directory_of(const std::filesystem::path& path) {
 
 void write_file_atomically(const std::string& path, const std::string& content) {
   const std::filesystem::path target(path);
-  const std::string temporary = path + ".tmp." + std::to_string(::getpid());
+  // Host and pid: processes on different nodes writing into one shared directory never share a temporary.
+  char host[64] = {0};
+  ::gethostname(host, sizeof(host) - 1);
+  const std::string temporary = path + ".tmp." + host + "." + std::to_string(::getpid());
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   DSP_DEMAND(fd >= 0, "cannot write '" << path << "': " << std::strerror(errno));
   size_t written = 0;

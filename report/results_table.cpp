@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
@@ -19,7 +20,45 @@ std::string two_digits(double x) {
   out.setf(std::ios::fixed);
   out.precision(2);
   out << x;
-  return out.str();
+  std::string s = out.str();
+  if (s == "-0.00") s = "0.00";
+  return s;
+}
+std::string signed_two(double x) {
+  const std::string s = two_digits(x);
+  return (s[0] == '-' || s == "0.00") ? s : "+" + s;
+}
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+// LaTeX caption text → plain text for HTML.
+std::string strip_latex(std::string s) {
+  const std::pair<const char*, const char*> repl[] = {
+      {"\\%", "%"},          {"$\\hat\\mu$", "μ̂"},     {"$\\hat\\mu-\\hat\\sigma$", "μ̂−σ̂"}, {"$\\pm$", "±"},
+      {"$\\Delta$", "Δ"},     {"\\textbf", ""},         {"\\texttt", ""},                  {"$\\times$", "×"},
+      {"$-$", "−"},            {"``", "“"},                {"''", "”"},                        {"\\_", "_"},
+      {"\\tilde N", "Ñ"},     {"\\,", " "}};
+  for (const auto& [from, to] : repl)
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p)) {
+      s.replace(p, std::string(from).size(), to);
+      p += std::string(to).size();
+    }
+  std::string out;
+  for (char c : s)
+    if (c != '{' && c != '}' && c != '$') out += c;
+  return out;
+}
+template <class T>
+void push_unique(std::vector<T>& v, const T& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
 }
 }  // namespace
 
@@ -27,18 +66,24 @@ std::vector<ResultRecord> read_results(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read results '" << path << "': no such file");
   std::vector<ResultRecord> out;
   try {
-    io::CSVReader<10, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path);
-    in.read_header(io::ignore_extra_column, "task", "method", "clean", "perturbed", "noise", "threshold", "mode",
-                   "seed", "success_rate", "status");
+    io::CSVReader<12, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path);
+    in.read_header(io::ignore_extra_column | io::ignore_missing_column, "task", "method", "clean", "perturbed", "noise",
+                   "threshold", "mode", "seed", "success_rate", "status", "eval_episodes", "config_hash");
+    for (const char* required :
+         {"task", "method", "clean", "perturbed", "noise", "threshold", "mode", "seed", "success_rate", "status"})
+      DSP_DEMAND(in.has_column(required), "cannot read results '" << path << "': no column '" << required << "'");
     ResultRecord r;
-    std::string seed;
+    std::string seed, episodes;
     while (in.read_row(r.task, r.method, r.clean, r.perturbed, r.noise, r.threshold, r.mode, seed, r.success_rate,
-                       r.status)) {
+                       r.status, episodes, r.config_hash)) {
       r.seed = std::stoull(seed);
+      r.eval_episodes = episodes.empty() ? 0 : std::stoi(episodes);
       DSP_DEMAND(std::isfinite(r.success_rate) && r.success_rate >= 0 && r.success_rate <= 1,
                  path << ":" << in.get_file_line() << ": success_rate " << r.success_rate << " is not in [0, 1]");
       if (r.status != "ok") r.success_rate = 0.0;  // failed runs count as 0, never dropped
       out.push_back(r);
+      episodes.clear();
+      r.config_hash.clear();
     }
   } catch (const io::error::base& e) {
     DSP_DEMAND(false, "cannot read results '" << path << "': " << e.what());
@@ -66,6 +111,23 @@ std::map<std::string, PaperValue> read_reported(const std::string& path) {
   return out;
 }
 
+bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::string& task) {
+  return r.task == task && r.method == cell.method && r.clean == cell.clean && r.perturbed == cell.perturbed &&
+         r.noise == cell.noise && (r.method != "dsp" || (r.threshold == cell.threshold && r.mode == cell.mode));
+}
+
+TableContext context_from_results(const std::string& profile, const std::vector<ResultRecord>& results) {
+  TableContext c;
+  c.profile = profile;
+  std::set<uint64_t> seeds;
+  for (const auto& r : results) {
+    seeds.insert(r.seed);
+    c.eval_episodes = std::max(c.eval_episodes, r.eval_episodes);
+  }
+  c.seeds.assign(seeds.begin(), seeds.end());
+  return c;
+}
+
 std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::vector<ResultRecord>& results,
                                             const std::map<std::string, PaperValue>& reported, uint64_t seed,
                                             int reps) {
@@ -74,14 +136,37 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
   for (const auto& cell : spec.cells) {
     AggregatedCell a;
     a.cell = cell;
-    std::vector<double> scores;
-    for (const auto& r : results)
-      if (r.task == cell.task && r.method == cell.method && r.clean == cell.clean && r.perturbed == cell.perturbed &&
-          r.noise == cell.noise && (r.method != "dsp" || (r.threshold == "mean" && r.mode == "online")))
-        scores.push_back(r.success_rate);
-    a.runs = static_cast<int>(scores.size());
-    if (!scores.empty()) {
-      const ScoreMatrix matrix = ScoreMatrix::from_task_columns({scores}, {cell.task});
+    const std::vector<std::string> tasks = cell.tasks.empty() ? std::vector<std::string>{cell.task} : cell.tasks;
+    a.tasks_expected = static_cast<int>(tasks.size());
+    // seed → score per task; an aggregate uses the seeds every task with runs has in common.
+    std::vector<std::string> names;
+    std::vector<std::map<uint64_t, double>> per_task;
+    for (const auto& task : tasks) {
+      std::map<uint64_t, double> by_seed;
+      for (const auto& r : results)
+        if (cell_matches(cell, r, task)) by_seed[r.seed] = r.success_rate;
+      if (!by_seed.empty()) {
+        names.push_back(task);
+        per_task.push_back(std::move(by_seed));
+      }
+    }
+    std::vector<uint64_t> common;
+    if (!per_task.empty())
+      for (const auto& [s, v] : per_task.front()) {
+        bool everywhere = true;
+        for (const auto& t : per_task) everywhere = everywhere && t.count(s);
+        if (everywhere) common.push_back(s);
+      }
+    if (!common.empty()) {
+      std::vector<std::vector<double>> columns;
+      for (const auto& t : per_task) {
+        std::vector<double> column;
+        for (uint64_t s : common) column.push_back(t.at(s));
+        columns.push_back(std::move(column));
+      }
+      a.runs = static_cast<int>(common.size());
+      a.n_tasks = static_cast<int>(columns.size());
+      const ScoreMatrix matrix = ScoreMatrix::from_task_columns(columns, names);
       Rng cell_rng = rng.child(cell.setting + "/" + cell.method_label);
       const IntervalEstimate ci = bootstrap_ci(matrix, [](const ScoreMatrix& m) { return iqm(m); }, cell_rng, reps);
       a.iqm = ci.point;
@@ -90,7 +175,7 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
     }
     if (!cell.paper_key.empty()) {
       const auto it = reported.find(cell.paper_key);
-      if (it != reported.end() && it->second.value != "--") {
+      if (it != reported.end() && it->second.value != "--" && !it->second.value.empty()) {
         a.has_paper = true;
         a.paper = std::stod(it->second.value);
         a.paper_ci = it->second.ci;
@@ -103,55 +188,158 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
 
 std::string table_csv(const std::vector<AggregatedCell>& cells) {
   std::ostringstream out;
-  out << "setting,method,task,iqm,ci_low,ci_high,n_runs,paper,paper_ci,difference,paper_note\n";
+  out << "setting,method,task,iqm,ci_low,ci_high,n_runs,paper,paper_ci,difference,paper_note,n_tasks,tasks_expected\n";
   for (const auto& a : cells) {
-    out << '"' << a.cell.setting << "\"," << a.cell.method_label << "," << a.cell.task << ",";
+    const std::string task = a.cell.tasks.empty() ? a.cell.task : "aggregate";
+    const std::string& m = a.cell.method_label;
+    out << '"' << a.cell.setting << "\"," << (m.find_first_of(",\"") == std::string::npos ? m : "\"" + m + "\"") << ","
+        << task << ",";
     if (a.runs) out << a.iqm << "," << a.ci_low << "," << a.ci_high;
     else out << ",,";
     out << "," << a.runs << ",";
     if (a.has_paper) out << a.paper << "," << a.paper_ci << "," << (a.runs ? std::to_string(a.iqm - a.paper) : "");
     else out << ",,";
-    out << ",\"" << a.cell.paper_note << "\"\n";
+    out << ",\"" << a.cell.paper_note << "\"," << a.n_tasks << "," << a.tasks_expected << "\n";
   }
   return out.str();
 }
 
-std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile) {
-  // Columns: one per method label, in first-seen order; rows: settings, in first-seen order.
-  std::vector<std::string> methods, settings;
+namespace {
+struct Layout {
+  std::vector<std::string> columns, rows;
+  std::map<std::string, std::string> category;  // row → category
+  bool has_category = false;
+  std::map<std::string, double> best;           // row or column → best IQM
+};
+Layout layout_of(const TableSpec& spec, const std::vector<AggregatedCell>& cells) {
+  Layout l;
   for (const auto& a : cells) {
-    if (std::find(methods.begin(), methods.end(), a.cell.method_label) == methods.end()) methods.push_back(a.cell.method_label);
-    if (std::find(settings.begin(), settings.end(), a.cell.setting) == settings.end()) settings.push_back(a.cell.setting);
+    push_unique(l.columns, a.cell.method_label);
+    push_unique(l.rows, a.cell.setting);
+    if (!a.cell.category.empty()) {
+      l.category[a.cell.setting] = a.cell.category;
+      l.has_category = true;
+    }
+    if (!a.runs) continue;
+    const std::string& key = spec.bold_per_column ? a.cell.method_label : a.cell.setting;
+    if (!l.best.count(key) || a.iqm > l.best[key]) l.best[key] = a.iqm;
   }
+  return l;
+}
+const AggregatedCell* find_cell(const std::vector<AggregatedCell>& cells, const std::string& row, const std::string& col) {
+  for (const auto& a : cells)
+    if (a.cell.setting == row && a.cell.method_label == col) return &a;
+  return nullptr;
+}
+bool is_best(const TableSpec& spec, const Layout& l, const AggregatedCell& a) {
+  const auto it = l.best.find(spec.bold_per_column ? a.cell.method_label : a.cell.setting);
+  return a.runs && it != l.best.end() && two_digits(a.iqm) == two_digits(it->second);
+}
+std::string latex_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '_' || c == '%' || c == '&' || c == '#') out += '\\';
+    out += c;
+  }
+  return out;
+}
+}  // namespace
+
+std::string caption_protocol(const TableContext& c) {
   std::ostringstream out;
-  out << "% generated by dspbench; profile " << profile << "\n";
-  out << "\\begin{table}[t]\n\\centering\n\\caption{" << spec.caption << "}\n";
-  out << "\\begin{tabular}{l" << std::string(methods.size(), 'c') << "}\n\\toprule\n";
-  out << "Setting";
-  for (const auto& m : methods) out << " & " << m;
+  out << "Profile \\texttt{" << latex_escape(c.profile) << "}; seeds ";
+  if (c.seeds.empty()) out << "none";
+  for (size_t i = 0; i < c.seeds.size(); ++i) out << (i ? ", " : "") << c.seeds[i];
+  out << "; " << (c.eval_episodes ? std::to_string(c.eval_episodes) : std::string("unknown"))
+      << " evaluation episodes per run. Ours: IQM over runs (and tasks, for aggregates) with a 95\\% stratified-bootstrap "
+         "percentile interval in brackets (rliable; no $\\pm$ is computed). The paper's value and its printed $\\pm$ "
+         "(the paper does not say what it is) in parentheses, then $\\Delta$ = ours $-$ paper. -- = no runs.";
+  return out.str();
+}
+
+std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile) {
+  TableContext c;
+  c.profile = profile;
+  return table_latex(spec, cells, c);
+}
+
+std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context) {
+  const Layout l = layout_of(spec, cells);
+  std::ostringstream out;
+  out << "% generated by dspbench; profile " << context.profile << "\n";
+  out << "\\begin{table}[t]\n\\centering\n\\caption{" << spec.caption << " " << caption_protocol(context) << "}\n";
+  out << "\\begin{tabular}{" << (l.has_category ? "ll" : "l") << std::string(l.columns.size(), 'c') << "}\n\\toprule\n";
+  out << (l.has_category ? "Category & Setting" : "Setting");
+  for (const auto& m : l.columns) out << " & " << latex_escape(m);
   out << " \\\\\n\\midrule\n";
-  for (const auto& s : settings) {
-    double best = -1;
-    for (const auto& a : cells)
-      if (a.cell.setting == s && a.runs) best = std::max(best, a.iqm);
-    out << s;
-    for (const auto& m : methods) {
+  std::string last_category;
+  for (const auto& s : l.rows) {
+    if (l.has_category) {
+      const std::string cat = l.category.count(s) ? l.category.at(s) : "";
+      if (cat != last_category && !last_category.empty()) out << "\\midrule\n";
+      out << (cat != last_category ? cat : "") << " & ";
+      last_category = cat;
+    }
+    out << latex_escape(s);
+    for (const auto& m : l.columns) {
       out << " & ";
-      for (const auto& a : cells) {
-        if (a.cell.setting != s || a.cell.method_label != m) continue;
-        if (!a.runs) {
-          out << "--";
-        } else {
-          const std::string value = two_digits(a.iqm);
-          out << (a.iqm == best ? "\\textbf{" + value + "}" : value) << "\\,{\\scriptsize[" << two_digits(a.ci_low)
-              << ", " << two_digits(a.ci_high) << "]}";
-        }
-        out << " {\\scriptsize(paper " << (a.has_paper ? two_digits(a.paper) : std::string("--")) << ")}";
+      const AggregatedCell* a = find_cell(cells, s, m);
+      if (!a) continue;
+      if (!a->runs) {
+        out << "--";
+      } else {
+        const std::string value = two_digits(a->iqm);
+        out << (is_best(spec, l, *a) ? "\\textbf{" + value + "}" : value) << "\\,{\\scriptsize[" << two_digits(a->ci_low)
+            << ", " << two_digits(a->ci_high) << "]}";
+        if (a->tasks_expected > 1 && a->n_tasks < a->tasks_expected)
+          out << "{\\scriptsize$^{" << a->n_tasks << "/" << a->tasks_expected << "}$}";
       }
+      out << " {\\scriptsize(paper " << (a->has_paper ? two_digits(a->paper) : std::string("--")) << ")}";
+      if (a->has_paper && a->runs) out << "{\\scriptsize$\\,\\Delta$" << signed_two(a->iqm - a->paper) << "}";
     }
     out << " \\\\\n";
   }
   out << "\\bottomrule\n\\end{tabular}\n\\end{table}\n";
+  return out.str();
+}
+
+std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context) {
+  const Layout l = layout_of(spec, cells);
+  std::ostringstream out;
+  out << "<table class=\"results\" id=\"table-" << html_escape(spec.name) << "\">\n<caption>" << html_escape(strip_latex(spec.caption))
+      << " " << html_escape(strip_latex(caption_protocol(context))) << "</caption>\n<thead><tr>";
+  if (l.has_category) out << "<th>Category</th>";
+  out << "<th>Setting</th>";
+  for (const auto& m : l.columns) out << "<th>" << html_escape(m) << "</th>";
+  out << "</tr></thead>\n<tbody>\n";
+  for (const auto& s : l.rows) {
+    out << "<tr>";
+    if (l.has_category) out << "<td>" << html_escape(l.category.count(s) ? l.category.at(s) : "") << "</td>";
+    out << "<th>" << html_escape(s) << "</th>";
+    for (const auto& m : l.columns) {
+      const AggregatedCell* a = find_cell(cells, s, m);
+      out << "<td>";
+      if (a) {
+        if (!a->runs) {
+          out << "--";
+        } else {
+          const std::string v = two_digits(a->iqm);
+          out << (is_best(spec, l, *a) ? "<b>" + v + "</b>" : v) << " <small>[" << two_digits(a->ci_low) << ", "
+              << two_digits(a->ci_high) << "]";
+          if (a->tasks_expected > 1) out << " " << a->n_tasks << "/" << a->tasks_expected << " tasks";
+          out << "</small>";
+        }
+        out << "<br><small class=\"paper\">paper " << (a->has_paper ? two_digits(a->paper) : std::string("--"));
+        if (a->has_paper && !a->paper_ci.empty() && a->paper_ci != "--") out << " ±" << html_escape(a->paper_ci);
+        if (a->has_paper && a->runs) out << "; Δ " << signed_two(a->iqm - a->paper);
+        out << "</small>";
+        if (!a->cell.paper_note.empty()) out << "<br><small class=\"note\">" << html_escape(a->cell.paper_note) << "</small>";
+      }
+      out << "</td>";
+    }
+    out << "</tr>\n";
+  }
+  out << "</tbody>\n</table>\n";
   return out.str();
 }
 
@@ -176,6 +364,187 @@ TableSpec needle_reach_table() {
        "mixes prints 0.99"},
   };
   return t;
+}
+
+const std::vector<std::pair<std::string, std::vector<std::string>>>& task_categories() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> groups = {
+      {"ECM", {"ECMReach", "MisOrient", "StaticTrack"}},
+      {"PSM", {"NeedleReach", "GauzeRetrieve", "NeedlePick", "PegTransfer"}},
+      {"Bi-PSM", {"NeedleRegrasp", "BiPegTransfer"}},
+  };
+  return groups;
+}
+
+namespace {
+// The six PSM + Bi-PSM tasks of tables 2-5, with their categories.
+std::vector<std::pair<std::string, std::string>> manipulation_tasks() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [cat, tasks] : task_categories())
+    if (cat != "ECM")
+      for (const auto& t : tasks) out.emplace_back(cat, t);
+  return out;
+}
+std::vector<std::string> manipulation_task_names() {
+  std::vector<std::string> out;
+  for (const auto& [cat, t] : manipulation_tasks()) out.push_back(t);
+  return out;
+}
+bool trajectory_noise(const std::string& noise) { return noise.rfind("type", 0) == 0; }
+// The text's thresholds: μ̂ for action-level, μ̂−σ̂ (strict) for trajectory-level noise.
+std::string threshold_for(const std::string& noise) { return trajectory_noise(noise) ? "strict" : "mean"; }
+
+TableCell make_cell(const std::string& row, const std::string& column, const std::string& category,
+                    const std::string& task, const std::vector<std::string>& aggregate, const std::string& method,
+                    const std::string& noise, int clean, int perturbed, const std::string& paper_key,
+                    const std::string& mode = "online") {
+  TableCell c;
+  c.setting = row;
+  c.method_label = column;
+  c.category = category;
+  c.task = task;
+  c.tasks = aggregate;
+  c.method = method;
+  c.noise = noise;
+  c.clean = clean;
+  c.perturbed = perturbed;
+  c.paper_key = paper_key;
+  c.threshold = threshold_for(noise);
+  c.mode = mode;
+  return c;
+}
+
+constexpr const char* kActionNoise = "gaussian";  // the paper's action-level column in tables 3 and 5
+constexpr const char* kTrajectoryNoise = "type1";  // the paper does not say which type; our choice
+
+TableSpec baselines_table() {
+  TableSpec t;
+  t.name = "baselines";
+  t.caption =
+      "Success rate with 100 clean demonstrations (the paper's Table ``comparing with baselines''), for the methods "
+      "the suite runs (BC, DSP with the online $\\hat\\mu$ filter; with clean data only the filter sees no perturbed "
+      "samples). Aggregates pool runs $\\times$ tasks; a superscript k/n marks an aggregate over the k of n tasks that "
+      "have runs.";
+  std::vector<std::string> all;
+  for (const auto& [cat, tasks] : task_categories()) {
+    for (const auto& task : tasks) {
+      all.push_back(task);
+      for (const auto& [label, method] : {std::pair{"BC", "bc"}, {"DSP", "dsp"}})
+        t.cells.push_back(make_cell(task, label, cat, task, {}, method, "none", 100, 0,
+                                    reported_key("baselines", task, label)));
+    }
+    const std::string agg = cat == "Bi-PSM" ? "Aggregate-BiPSM" : "Aggregate-" + cat;
+    for (const auto& [label, method] : {std::pair{"BC", "bc"}, {"DSP", "dsp"}})
+      t.cells.push_back(make_cell(agg, label, cat, "", tasks, method, "none", 100, 0, reported_key("baselines", agg, label)));
+  }
+  for (const auto& [label, method] : {std::pair{"BC", "bc"}, {"DSP", "dsp"}})
+    t.cells.push_back(make_cell("Overall", label, "All", "", all, method, "none", 100, 0,
+                                reported_key("baselines", "Overall", label)));
+  return t;
+}
+
+TableSpec noise_types_table() {
+  TableSpec t;
+  t.name = "noise_types";
+  t.caption =
+      "Success rate under each perturbation with $(N,\\tilde N)=(25,25)$ (the paper's Table ``noise\\_imperfect''). "
+      "Perturbed = diffusion policy on the unfiltered mix; DSP online, threshold $\\hat\\mu$ for action-level "
+      "(Gaussian, Poisson, Uniform) and $\\hat\\mu-\\hat\\sigma$ for trajectory-level (Type 1-3) noise. The Aggregate "
+      "row is ours (the paper prints none).";
+  const std::vector<std::pair<std::string, std::string>> noises = {{"Gaussian", "gaussian"}, {"Poisson", "poisson"},
+                                                                   {"Uniform", "uniform"},   {"Type1", "type1"},
+                                                                   {"Type2", "type2"},       {"Type3", "type3"}};
+  auto rows = manipulation_tasks();
+  for (const auto& [cat, task] : rows)
+    for (const auto& [label, noise] : noises)
+      for (const auto& [m, method] : {std::pair{"Perturbed", "dp"}, {"DSP", "dsp"}}) {
+        const std::string col = label + "/" + m;
+        TableCell c = make_cell(task, col, cat, task, {}, method, noise, 25, 25, reported_key("noise_types", task, col));
+        if (task == "NeedleReach" && col == "Gaussian/Perturbed")
+          c.paper_note = "filter_modes and mixes print 0.10 for the same setting";
+        t.cells.push_back(c);
+      }
+  for (const auto& [label, noise] : noises)
+    for (const auto& [m, method] : {std::pair{"Perturbed", "dp"}, {"DSP", "dsp"}})
+      t.cells.push_back(make_cell("Aggregate", label + "/" + m, "All", "", manipulation_task_names(), method, noise, 25,
+                                  25, ""));
+  return t;
+}
+
+TableSpec filter_modes_table() {
+  TableSpec t;
+  t.name = "filter_modes";
+  t.caption =
+      "Offline against online filtering with $(N,\\tilde N)=(25,25)$ (the paper's Table ``offline\\_and\\_online''). "
+      "Action-level = Gaussian noise with threshold $\\hat\\mu$; trajectory-level = Type 1 with $\\hat\\mu-\\hat\\sigma$ "
+      "(the paper does not name the type).";
+  std::vector<TableCell> cells;
+  auto add = [&](const std::string& row, const std::string& cat, const std::string& task,
+                 const std::vector<std::string>& agg) {
+    for (const auto& [level, noise] : {std::pair{"Action", kActionNoise}, {"Trajectory", kTrajectoryNoise}}) {
+      const std::string l = level;
+      t.cells.push_back(make_cell(row, l + "/Perturbed", cat, task, agg, "dp", noise, 25, 25,
+                                  reported_key("filter_modes", row, l + "/Perturbed")));
+      t.cells.push_back(make_cell(row, l + "/Offline", cat, task, agg, "dsp", noise, 25, 25,
+                                  reported_key("filter_modes", row, l + "/Offline"), "offline"));
+      t.cells.push_back(make_cell(row, l + "/Online", cat, task, agg, "dsp", noise, 25, 25,
+                                  reported_key("filter_modes", row, l + "/Online"), "online"));
+    }
+  };
+  for (const auto& [cat, task] : manipulation_tasks()) add(task, cat, task, {});
+  add("Aggregate", "All", "", manipulation_task_names());
+  for (auto& c : t.cells) {
+    if (c.setting == "NeedleReach" && c.method_label == "Action/Perturbed")
+      c.paper_note = "noise_types prints 0.96 for what reads as the same setting";
+    if (c.setting == "GauzeRetrieve" && c.method_label.rfind("Action/", 0) == 0)
+      c.paper_note = "the paper prints 0.73 for Perturbed, offline and online alike";
+  }
+  return t;
+}
+
+TableSpec demo_counts_table() {
+  TableSpec t;
+  t.name = "demo_counts";
+  t.bold_per_column = true;
+  t.caption =
+      "Success rate against the number of clean demonstrations (the paper's Table ``different\\_num\\_of\\_demos''), "
+      "aggregated over the PSM and Bi-PSM tasks; no perturbed data. The best value per column is in bold.";
+  for (const auto& [label, method] : {std::pair{"BC", "bc"}, {"DSP", "dsp"}})
+    for (int n : {10, 25, 50, 75, 100}) {
+      const std::string col = std::to_string(n) + "epi";
+      t.cells.push_back(make_cell(label, col, "", "", manipulation_task_names(), method, "none", n, 0,
+                                  reported_key("demo_counts", label, col)));
+    }
+  return t;
+}
+
+TableSpec mixes_table() {
+  TableSpec t;
+  t.name = "mixes";
+  t.caption =
+      "Success rate for three mixes $(N,\\tilde N)$ of clean and perturbed episodes (the paper's Table "
+      "``noisy\\_ratio\\_comparison''). Action-level = Gaussian, threshold $\\hat\\mu$; trajectory-level = Type 1, "
+      "$\\hat\\mu-\\hat\\sigma$; DSP online.";
+  const std::vector<std::pair<int, int>> mixes = {{15, 15}, {25, 25}, {15, 35}};
+  auto add = [&](const std::string& row, const std::string& cat, const std::string& task,
+                 const std::vector<std::string>& agg) {
+    for (const auto& [level, noise] : {std::pair{"Action", kActionNoise}, {"Trajectory", kTrajectoryNoise}})
+      for (const auto& [n, m] : mixes)
+        for (const auto& [label, method] : {std::pair{"Perturbed", "dp"}, {"DSP", "dsp"}}) {
+          const std::string col = std::string(level) + "/(" + std::to_string(n) + "," + std::to_string(m) + ")/" + label;
+          TableCell c = make_cell(row, col, cat, task, agg, method, noise, n, m, reported_key("mixes", row, col));
+          if (row == "NeedleReach" && col == "Action/(25,25)/Perturbed")
+            c.paper_note = "noise_types prints 0.96 for what reads as the same setting";
+          t.cells.push_back(c);
+        }
+  };
+  for (const auto& [cat, task] : manipulation_tasks()) add(task, cat, task, {});
+  add("Aggregate", "All", "", manipulation_task_names());
+  return t;
+}
+}  // namespace
+
+std::vector<TableSpec> paper_tables() {
+  return {baselines_table(), noise_types_table(), filter_modes_table(), demo_counts_table(), mixes_table()};
 }
 
 }  // namespace dspbench::report

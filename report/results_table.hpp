@@ -15,6 +15,8 @@ struct ResultRecord {
   int clean = 0, perturbed = 0;
   uint64_t seed = 0;
   double success_rate = 0;  // a failed (diverged) run is scored 0 and kept
+  int eval_episodes = 0;    // 0 when the column is absent
+  std::string config_hash;  // empty when the column is absent
 };
 
 // Reads a results CSV written by the suite; errors name the file and the line.
@@ -36,17 +38,34 @@ struct TableCell {
   int clean = 0, perturbed = 0;
   std::string paper_key;     // reported_key(...) or empty when the paper has no such cell
   std::string paper_note;    // e.g. another table printing a different value for the same setting
+  std::string threshold = "mean", mode = "online";  // matched for dsp only
+  std::vector<std::string> tasks{};  // non-empty: an aggregate over these tasks (task is then ignored)
+  std::string category{};          // e.g. "PSM"; printed once per group in the first column
 };
+
+// The result rows one cell aggregates (any method: dsp rows also need threshold and mode).
+bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::string& task);
 
 struct TableSpec {
   std::string name;      // file stem
   std::string caption;
   std::vector<TableCell> cells;
+  bool bold_per_column = false;  // best value per column (e.g. demo_counts) instead of per row
 };
+
+// What captions state about the runs behind a table.
+struct TableContext {
+  std::string profile;
+  std::vector<uint64_t> seeds;
+  int eval_episodes = 0;
+};
+// Seeds and evaluation episodes as found in the result rows.
+TableContext context_from_results(const std::string& profile, const std::vector<ResultRecord>& results);
 
 struct AggregatedCell {
   TableCell cell;
-  int runs = 0;
+  int runs = 0;                      // runs per task (common seeds) behind the value
+  int n_tasks = 0, tasks_expected = 1;  // aggregates: tasks with runs / tasks asked for
   double iqm = 0, ci_low = 0, ci_high = 0;
   bool has_paper = false;
   double paper = 0;
@@ -58,8 +77,21 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
                                             int reps = 50000);
 std::string table_csv(const std::vector<AggregatedCell>& cells);
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile);
+std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
+// An HTML <table> of the same content (for the report page).
+std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
+// The sentence every caption ends with: profile, seeds, episodes, what the interval is.
+std::string caption_protocol(const TableContext& context);
 
 // The issue-2 table: BC, Perturbed and DSP on NeedleReach, Gaussian (25,25) and 100 clean.
 TableSpec needle_reach_table();
+
+// The paper's five tables (reported.csv's `table` names: baselines, noise_types, filter_modes,
+// demo_counts, mixes), restricted to the methods the suite runs (BC, Perturbed = dp, DSP).
+// A grid can take its cells from here: every cell with an empty `tasks` is one configuration.
+std::vector<TableSpec> paper_tables();
+
+// Task groups as the paper's tables print them.
+const std::vector<std::pair<std::string, std::vector<std::string>>>& task_categories();
 
 }  // namespace dspbench::report

@@ -3,6 +3,7 @@
 #   scripts/setup.sh            install what is missing, build Release, run the paper's tables
 #                               on the default profile (DSPBENCH_PROFILE, default quick)
 #   scripts/setup.sh --test     install what is missing, build, run `ctest -L unit`
+#   scripts/setup.sh --cluster  also install slurm-wlm, munge, parallel; build; run `ctest -L cluster`
 # Both are idempotent: installed packages, a configured build and finished cells are skipped.
 set -euo pipefail
 
@@ -11,8 +12,9 @@ mode=main
 case "${1:-}" in
   "") ;;
   --test) mode=test ;;
-  -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
-  *) echo "setup.sh: unknown argument '$1' (use --test or nothing)" >&2; exit 2 ;;
+  --cluster) mode=cluster ;;
+  -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+  *) echo "setup.sh: unknown argument '$1' (use --test, --cluster or nothing)" >&2; exit 2 ;;
 esac
 
 profile="${DSPBENCH_PROFILE:-quick}"
@@ -23,6 +25,7 @@ jobs="$(nproc)"
 required=(cmake g++ make git pkg-config libbullet-dev libeigen3-dev libgtest-dev libbenchmark-dev
           libcli11-dev libfccp-dev nlohmann-json3-dev libtomlplusplus-dev)
 optional=(gnuplot-nox)
+if [ "$mode" = cluster ]; then required+=(slurm-wlm munge parallel python3); fi
 
 is_installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -52,8 +55,16 @@ cmake --build "$build_dir" -j "$jobs"
 
 if [ "$mode" = test ]; then
   ctest --test-dir "$build_dir" -L unit --output-on-failure -j "$jobs"
+elif [ "$mode" = cluster ]; then
+  ctest --test-dir "$build_dir" -L cluster --output-on-failure
 else
+  # The laptop-sized default: the NeedleReach comparison (BC, Perturbed, DSP) on the quick profile.
+  # DSPBENCH_ONLY=all runs every artefact of the paper grid (`--dry-run` tells the CPU-hours first).
   results="results/$profile"
-  "$build_dir/dspbench" sweep --grid paper --profile "$profile" --results "$results" --jobs "$jobs"
-  echo "setup: tables are in $results/tables/ (CSV and LaTeX); every row is in $results/results.csv"
+  only="${DSPBENCH_ONLY:-needle_reach}"
+  if [ "$only" = all ]; then only_flag=(); else only_flag=(--only "$only"); fi
+  "$build_dir/dspbench" sweep --grid paper "${only_flag[@]}" --profile "$profile" --results "$results" --jobs "$jobs"
+  "$build_dir/dspbench" page --results "$results" --profile "$profile"
+  echo "setup: tables are in $results/tables/ and $results/report/tables/ (CSV and LaTeX);"
+  echo "setup: the report page is $results/report/report.html; every row is in $results/results.csv"
 fi

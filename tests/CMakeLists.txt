@@ -26,9 +26,19 @@ foreach(dir core nn envs data dsp dsp/thresholds baselines benchmark report)
   endif()
 endforeach()
 
-# `ctest -L paper`: the paper's tables on the profile named by DSPBENCH_PROFILE (default quick).
-# Finished cells are cached in the results directory, so a rerun only re-aggregates.
-add_test(NAME paper_tables
-  COMMAND dspbench sweep --grid paper --profile ${DSPBENCH_PROFILE}
-          --results ${CMAKE_BINARY_DIR}/results/${DSPBENCH_PROFILE} --jobs 2)
-set_tests_properties(paper_tables PROPERTIES LABELS paper TIMEOUT 0)
+# `ctest -L paper`: the sweep of the built-in grid on the profile named by DSPBENCH_PROFILE
+# (default quick), then one test per artefact that writes its table or figure data. Finished
+# cells are cached in the results directory, so a rerun only re-aggregates.
+set(_paper_results ${CMAKE_BINARY_DIR}/results/${DSPBENCH_PROFILE})
+add_test(NAME paper_sweep
+  COMMAND dspbench sweep --grid paper --profile ${DSPBENCH_PROFILE} --results ${_paper_results} --jobs 2)
+set_tests_properties(paper_sweep PROPERTIES LABELS paper TIMEOUT 0 FIXTURES_SETUP paper_results)
+foreach(_artefact baselines noise_types filter_modes demo_counts mixes filter_curves thresholds needle_reach)
+  add_test(NAME paper_${_artefact}
+    COMMAND dspbench report --grid paper --profile ${DSPBENCH_PROFILE} --results ${_paper_results} --only ${_artefact})
+  set_tests_properties(paper_${_artefact} PROPERTIES LABELS paper FIXTURES_REQUIRED paper_results)
+endforeach()
+
+# `ctest -L cluster`: a real single-node Slurm on localhost (skipped when slurm-wlm is not installed).
+add_test(NAME cluster_slurm COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:dspbench>)
+set_tests_properties(cluster_slurm PROPERTIES LABELS cluster TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

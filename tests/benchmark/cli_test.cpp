@@ -195,11 +195,12 @@ TEST(Cli, ThresholdReadsAnErrorListAndNamesBadLines) {
 
 TEST(Cli, SweepCachesFinishedCellsAndWritesTables) {
   const std::string dir = temp_dir("sweep");
-  const CommandResult first = run("sweep --grid paper --profile smoke --results " + dir + " --jobs 2");
+  const std::string grid = std::string(DSPBENCH_SOURCE_DIR) + "/tests/benchmark/grids/needle_reach.toml";
+  const CommandResult first = run("sweep --grid " + grid + " --profile smoke --results " + dir + " --jobs 2");
   ASSERT_EQ(first.exit_code, 0) << first.out;
   EXPECT_NE(first.out.find("12 cells: 0 cached, 12 computed, 0 failed"), std::string::npos) << first.out;
   const std::string results = read_file(dir + "/results.csv");
-  const CommandResult second = run("sweep --grid paper --profile smoke --results " + dir + " --jobs 2");
+  const CommandResult second = run("sweep --grid " + grid + " --profile smoke --results " + dir + " --jobs 2");
   ASSERT_EQ(second.exit_code, 0) << second.out;
   EXPECT_NE(second.out.find("12 cells: 12 cached, 0 computed, 0 failed"), std::string::npos) << second.out;
   EXPECT_EQ(read_file(dir + "/results.csv"), results);

@@ -1,0 +1,93 @@
+// dspbench stats, dspbench compare, dspbench page: the report's statistics, the nightly
+// comparison and the HTML report page (all computed in report/).
+#include <cstdio>
+#include <memory>
+
+#include "benchmark/cli.hpp"
+#include "core/error.hpp"
+#include "report/compare.hpp"
+#include "report/page.hpp"
+#include "report/scores.hpp"
+
+namespace dspbench::cli {
+
+Subcommand add_stats(CLI::App& app) {
+  struct Args {
+    std::string scores;
+    std::size_t reps = 50000;
+    uint64_t seed = 0;
+    double confidence = 0.95;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand("stats", "IQM per method with a stratified-bootstrap CI, from a tidy score CSV");
+  sub->add_option("--scores", a->scores, "CSV with columns method, task, seed, score (others ignored)")->required();
+  sub->add_option("--reps", a->reps, "Bootstrap replicates")->capture_default_str();
+  sub->add_option("--seed", a->seed, "Seed of the bootstrap draws")->capture_default_str();
+  sub->add_option("--confidence", a->confidence, "Two-sided interval size in (0, 1)")->capture_default_str();
+  sub->add_flag("--json", a->json, "One JSON object keyed by method");
+  return {sub, [a] {
+            DSP_DEMAND(a->reps > 0, "--reps must be positive, got " << a->reps);
+            DSP_DEMAND(a->confidence > 0 && a->confidence < 1, "--confidence must be in (0, 1), got " << a->confidence);
+            const auto scores = report::read_scores(a->scores);
+            const auto summary = report::summarise_scores(scores, a->seed, a->reps, a->confidence);
+            const std::string text = a->json ? report::summary_json(summary) : report::summary_text(summary);
+            std::fputs(text.c_str(), stdout);
+            return 0;
+          }};
+}
+
+Subcommand add_compare(CLI::App& app) {
+  struct Args {
+    std::string baseline, candidate;
+    report::CompareOptions options;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand(
+      "compare", "Compare two results directories cell by cell; exit 1 on a significant regression");
+  sub->add_option("--baseline", a->baseline, "Baseline results directory (with results.csv)")->required();
+  sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
+  sub->add_option("--margin", a->options.margin,
+                  "Regression when the CI of IQM(candidate) - IQM(baseline) lies entirely below -margin")
+      ->capture_default_str();
+  sub->add_option("--reps", a->options.reps, "Bootstrap replicates for the difference CI")->capture_default_str();
+  sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
+  sub->add_option("--confidence", a->options.confidence, "Two-sided interval size")->capture_default_str();
+  sub->add_option("--baseline-bench", a->options.baseline_bench, "Google Benchmark JSON of the baseline (default DIR/micro.json)");
+  sub->add_option("--candidate-bench", a->options.candidate_bench, "Google Benchmark JSON of the candidate (default DIR/micro.json)");
+  sub->add_option("--speed-tolerance", a->options.speed_tolerance, "Allowed slowdown fraction")->capture_default_str();
+  sub->add_flag("--json", a->json, "Machine-readable output");
+  return {sub, [a] {
+            DSP_DEMAND(a->options.reps > 0, "--reps must be positive, got " << a->options.reps);
+            DSP_DEMAND(a->options.confidence > 0 && a->options.confidence < 1,
+                       "--confidence must be in (0, 1), got " << a->options.confidence);
+            const auto c = report::compare_results(a->baseline, a->candidate, a->options);
+            const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
+            std::fputs(text.c_str(), stdout);
+            return c.regressions ? 1 : 0;
+          }};
+}
+
+Subcommand add_page(CLI::App& app) {
+  struct Args {
+    std::string results = "results", profile;
+    report::ReportOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  auto* sub = app.add_subcommand(
+      "page", "Write DIR/report/: the paper's tables, figures, claim check and report.html from a results directory");
+  sub->add_option("--results", a->results, "Results directory (with results.csv)")->capture_default_str();
+  sub->add_option("--profile", a->profile, "Profile named in captions (default: from the result rows)");
+  sub->add_option("--reps", a->options.reps, "Bootstrap replicates")->capture_default_str();
+  sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
+  return {sub, [a] {
+            const auto written = report::write_report(a->results, a->profile, a->options);
+            for (const auto& note : written.notes) std::fprintf(stderr, "dspbench: %s\n", note.c_str());
+            for (const auto& path : written.files) std::printf("wrote: %s\n", path.c_str());
+            std::printf("page: %s\n", written.page.c_str());
+            return 0;
+          }};
+}
+
+}  // namespace dspbench::cli

@@ -1,0 +1,63 @@
+// A grid file declares each artefact of the paper (table or figure) as a set of cells.
+// grids/paper.toml is the built-in one; its header documents the format.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "benchmark/cell.hpp"
+#include "core/profile.hpp"
+
+namespace dspbench {
+
+// One declared cell (no seed yet) and where it appears.
+struct GridCell {
+  CellConfig config;              // seed unset; threshold already resolved ("paper" → mean/strict)
+  std::string label;              // column label in the artefact's table, e.g. "Perturbed"
+  std::string paper_key;          // report::reported_key form, or empty
+  std::string skip_reason;        // empty when the cell can run with the registered tasks
+};
+
+struct Artefact {
+  std::string name, kind, description;
+  std::vector<GridCell> cells;    // in declaration order, without duplicates
+};
+
+struct Grid {
+  std::string source;             // file the grid came from
+  std::vector<Artefact> artefacts;
+  const Artefact& artefact(const std::string& name) const;  // throws naming the known ones
+};
+
+// Parses a grid; errors name the source file and line.
+Grid parse_grid(const std::string& toml_text, const std::string& source);
+// "paper" (or another name) loads grids/<name>.toml; anything ending in .toml is a path.
+Grid load_grid(const std::string& name_or_path);
+std::string grids_directory();
+
+// Why a cell cannot run with the tasks registered today, or "" when it can.
+std::string skip_reason(const CellConfig& config);
+
+// A cell × seed of the sweep: unique by key, however many artefacts declare it.
+struct PlannedCell {
+  CellConfig config;
+  std::string key;                     // cell_key(config, profile)
+  std::vector<std::string> artefacts;  // every artefact that declares it
+  std::string skip_reason;
+  double cost_seconds = 0;             // estimated_cpu_seconds
+};
+
+// The unique cells × profile seeds of the grid (or of one artefact when `only` is set), sorted by key.
+std::vector<PlannedCell> plan_cells(const Grid& grid, const Profile& profile, const std::string& only = "");
+
+// Shard `index` (1-based) of `count`: runnable cells in key order, dealt round robin; skipped
+// cells stay in every shard's list so each shard reports them.
+std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int index, int count);
+// Parses "I/N" (1 <= I <= N); throws naming --shard.
+std::pair<int, int> parse_shard(const std::string& text);
+
+// Cost model, measured once on the development machine (2-core x86-64, -O3 -march=native,
+// single-threaded Eigen GEMMs; see the constants in grid.cpp). CPU-seconds for one cell × seed.
+double estimated_cpu_seconds(const CellConfig& config, const Profile& profile);
+
+}  // namespace dspbench

@@ -1,0 +1,135 @@
+#include "report/scores.hpp"
+
+#include <libfccp/csv.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/rng.hpp"
+
+namespace dspbench::report {
+
+namespace {
+bool parse_double(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  try {
+    size_t used = 0;
+    out = std::stod(text, &used);
+    return used == text.size();
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+bool parse_seed(const std::string& text, uint64_t& out) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return false;
+  try {
+    out = std::stoull(text);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+}  // namespace
+
+std::map<std::string, MethodScores> read_scores(const std::string& path) {
+  DSP_DEMAND(file_exists(path), "cannot read scores '" << path << "': no such file");
+  const std::string text = read_file(path);
+  DSP_DEMAND(text.find_first_not_of(" \t\r\n") != std::string::npos,
+             "cannot read scores '" << path << "': the file is empty (expected a header with method,task,seed,score)");
+  struct Entry {
+    uint64_t seed;
+    double score;
+    unsigned line;
+  };
+  // method → task → runs
+  std::map<std::string, std::map<std::string, std::vector<Entry>>> raw;
+  try {
+    io::CSVReader<4, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>> in(path);
+    in.read_header(io::ignore_extra_column, "method", "task", "seed", "score");
+    std::string method, task, seed_text, score_text;
+    while (in.read_row(method, task, seed_text, score_text)) {
+      const unsigned line = in.get_file_line();
+      DSP_DEMAND(!method.empty(), path << ":" << line << ": empty method");
+      DSP_DEMAND(!task.empty(), path << ":" << line << ": empty task");
+      uint64_t seed = 0;
+      DSP_DEMAND(parse_seed(seed_text, seed), path << ":" << line << ": seed '" << seed_text << "' is not a non-negative integer");
+      double score = 0;
+      DSP_DEMAND(parse_double(score_text, score), path << ":" << line << ": score '" << score_text << "' is not a number");
+      DSP_DEMAND(std::isfinite(score), path << ":" << line << ": score '" << score_text << "' is not finite");
+      auto& runs = raw[method][task];
+      for (const auto& e : runs)
+        DSP_DEMAND(e.seed != seed, path << ":" << line << ": method '" << method << "', task '" << task << "', seed "
+                                        << seed << " repeats line " << e.line);
+      runs.push_back({seed, score, line});
+    }
+  } catch (const io::error::base& e) {
+    DSP_DEMAND(false, "cannot read scores '" << path << "': " << e.what());
+  }
+  DSP_DEMAND(!raw.empty(), "cannot read scores '" << path << "': no score rows after the header");
+  std::map<std::string, MethodScores> out;
+  for (auto& [method, tasks] : raw) {
+    const auto& [first_task, first_runs] = *tasks.begin();
+    MethodScores m;
+    std::vector<std::vector<double>> columns;
+    for (auto& [task, runs] : tasks) {
+      DSP_DEMAND(runs.size() == first_runs.size(),
+                 path << ":" << runs.front().line << ": method '" << method << "' has " << runs.size()
+                      << " run(s) on task '" << task << "' (first row at this line) but " << first_runs.size()
+                      << " on task '" << first_task << "' (first row at line " << first_runs.front().line
+                      << "); the stratified bootstrap needs the same number of runs on every task");
+      std::sort(runs.begin(), runs.end(), [](const Entry& a, const Entry& b) { return a.seed < b.seed; });
+      std::vector<double> column;
+      for (const auto& e : runs) column.push_back(e.score);
+      columns.push_back(std::move(column));
+      m.tasks.push_back(task);
+    }
+    m.scores = ScoreMatrix::from_task_columns(columns, m.tasks);
+    out[method] = std::move(m);
+  }
+  return out;
+}
+
+std::vector<MethodSummary> summarise_scores(const std::map<std::string, MethodScores>& scores, uint64_t seed,
+                                            std::size_t reps, double confidence) {
+  std::vector<MethodSummary> out;
+  const Rng root(seed);
+  for (const auto& [method, m] : scores) {
+    Rng rng = root.child(method);
+    MethodSummary s;
+    s.method = method;
+    s.iqm = bootstrap_ci(m.scores, [](const ScoreMatrix& x) { return iqm(x); }, rng, reps, confidence);
+    s.n_runs = static_cast<int>(m.scores.runs());
+    s.n_tasks = static_cast<int>(m.scores.tasks());
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string summary_text(const std::vector<MethodSummary>& summary) {
+  std::ostringstream out;
+  char line[512];
+  std::snprintf(line, sizeof line, "%-20s %8s %8s %8s %6s %7s\n", "method", "iqm", "ci_low", "ci_high", "n_runs",
+                "n_tasks");
+  out << line;
+  for (const auto& s : summary) {
+    std::snprintf(line, sizeof line, "%-20s %8.4f %8.4f %8.4f %6d %7d\n", s.method.c_str(), s.iqm.point, s.iqm.low,
+                  s.iqm.high, s.n_runs, s.n_tasks);
+    out << line;
+  }
+  return out.str();
+}
+
+std::string summary_json(const std::vector<MethodSummary>& summary) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& s : summary)
+    j[s.method] = {{"iqm", s.iqm.point}, {"ci_low", s.iqm.low}, {"ci_high", s.iqm.high},
+                   {"n_runs", s.n_runs}, {"n_tasks", s.n_tasks}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace dspbench::report

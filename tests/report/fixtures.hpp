@@ -1,0 +1,81 @@
+// Synthetic results directories for the report tests: rows in the harness's format (a subset
+// of its columns), with filter logs beside DSP rows, written under the system temp directory.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "core/rng.hpp"
+
+namespace dspbench::report::testing {
+
+inline const char* kResultsHeader =
+    "task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,status,eval_episodes,config_hash,profile\n";
+
+struct FakeRow {
+  std::string task, method, noise = "none", threshold = "none", mode = "none";
+  int clean = 100, perturbed = 0;
+  uint64_t seed = 1;
+  double score = 0;
+};
+
+inline std::string fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("dspbench_report_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "cells");
+  return dir.string();
+}
+
+inline std::string hash_of(const FakeRow& r) {
+  return "h" + std::to_string(derive_seed(r.seed, r.task + r.method + r.noise + r.threshold + r.mode +
+                                                      std::to_string(r.clean) + "," + std::to_string(r.perturbed)));
+}
+
+// A grid resembling a sweep: BC/DSP on clean data (10..100), DP/DSP at (25,25) under Gaussian
+// and Type 1 noise, offline DSP, six thresholds; `score` gives each run's success rate.
+inline void write_fake_results(const std::string& dir, const std::function<double(const FakeRow&)>& score,
+                               int seeds = 5) {
+  std::ofstream out(dir + "/results.csv");
+  out << kResultsHeader;
+  auto emit = [&](FakeRow r) {
+    for (int s = 1; s <= seeds; ++s) {
+      r.seed = s;
+      r.score = score(r);
+      out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
+          << r.mode << "," << r.seed << "," << r.score << ",ok,20," << hash_of(r) << ",fake\n";
+      if (r.method == "dsp" && r.perturbed > 0) {
+        std::ofstream log(dir + "/cells/" + hash_of(r) + ".filter.csv");
+        log << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
+        for (int step = 10; step <= 60; step += 10)
+          log << step << ",320,40,30,20," << 0.3 + step / 100.0 << "," << 0.5 + step / 200.0 << ",0.6,0.9,0.01\n";
+      }
+    }
+  };
+  for (const std::string task : {"NeedleReach", "NeedlePick"}) {
+    for (int n : {10, 25, 50, 75, 100}) {
+      emit({task, "bc", "none", "none", "none", n, 0});
+      emit({task, "dsp", "none", "mean", "online", n, 0});
+    }
+    for (const std::string noise : {"gaussian", "type1"}) {
+      emit({task, "dp", noise, "none", "none", 25, 25});
+      const std::string thr = noise == "gaussian" ? "mean" : "strict";
+      emit({task, "dsp", noise, thr, "offline", 25, 25});
+      for (const std::string t : {"mean", "strict", "loose", "otsu", "gmm", "kmeans"})
+        emit({task, "dsp", noise, t, "online", 25, 25});
+    }
+  }
+}
+
+// A plausible score: DSP > Perturbed, more data helps, a little seed noise.
+inline double plausible(const FakeRow& r) {
+  Rng rng(derive_seed(r.seed, hash_of(r)));
+  double base = r.method == "bc" ? 0.2 + 0.005 * r.clean : r.method == "dp" ? 0.3 : 0.5 + 0.004 * std::min(r.clean, 75);
+  if (r.method == "dsp" && r.mode == "offline") base -= 0.1;
+  return std::clamp(base + rng.uniform(-0.05, 0.05), 0.0, 1.0);
+}
+
+}  // namespace dspbench::report::testing

@@ -1,0 +1,108 @@
+// The report page: every table and figure is written; claims get verdicts; headless Chromium
+// (when installed) renders every table and image.
+#include "report/page.hpp"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/atomic_file.hpp"
+#include "tests/report/fixtures.hpp"
+
+namespace dspbench::report {
+namespace {
+
+bool have_gnuplot() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
+
+ReportFiles make_report(const std::string& name, ReportOptions o = {}) {
+  const std::string dir = testing::fresh_dir(name);
+  testing::write_fake_results(dir, testing::plausible, 5);
+  o.reps = 500;
+  return write_report(dir, "", o);
+}
+
+TEST(ReportPage, WritesTablesClaimsAndPage) {
+  const ReportFiles r = make_report("page");
+  EXPECT_EQ(r.tables, 6);  // needle_reach + the paper's five
+  for (const std::string t : {"needle_reach", "baselines", "noise_types", "filter_modes", "demo_counts", "mixes"}) {
+    const std::string base = std::filesystem::path(r.page).parent_path().string() + "/tables/" + t;
+    EXPECT_TRUE(file_exists(base + ".csv")) << base;
+    EXPECT_TRUE(file_exists(base + ".tex")) << base;
+  }
+  const std::string html = read_file(r.page);
+  EXPECT_NE(html.find("profile <code>fake</code>"), std::string::npos);  // from the profile.name column
+  EXPECT_NE(html.find("id=\"table-mixes\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"provenance\""), std::string::npos);
+  EXPECT_NE(html.find("noise_types prints 0.96"), std::string::npos);
+  if (have_gnuplot()) {
+    EXPECT_EQ(r.figures, 6);  // filter × 2 tasks, thresholds × 2, demo counts, profiles
+    for (const std::string f : {"filter_NeedlePick", "thresholds_NeedlePick", "demo_counts", "profiles"}) {
+      EXPECT_TRUE(file_exists(std::filesystem::path(r.page).parent_path().string() + "/figures/" + f + ".png")) << f;
+      EXPECT_TRUE(file_exists(std::filesystem::path(r.page).parent_path().string() + "/figures/" + f + ".pdf")) << f;
+      EXPECT_NE(html.find("src=\"figures/" + f + ".png\""), std::string::npos) << f;
+    }
+  }
+}
+
+TEST(ReportPage, MissingGnuplotSkipsFiguresWithAMessage) {
+  ReportOptions o;
+  o.gnuplot = "/nonexistent/gnuplot";
+  const ReportFiles r = make_report("page_nognuplot", o);
+  EXPECT_EQ(r.figures, 0);
+  ASSERT_FALSE(r.notes.empty());
+  EXPECT_NE(r.notes[0].find("gnuplot not found ('/nonexistent/gnuplot'): figures skipped"), std::string::npos) << r.notes[0];
+  EXPECT_NE(read_file(r.page).find("gnuplot was not found"), std::string::npos);
+}
+
+TEST(ReportClaims, VerdictsFollowTheRuns) {
+  const std::string dir = testing::fresh_dir("claims");
+  testing::write_fake_results(dir, testing::plausible, 5);
+  const auto results = read_results(dir + "/results.csv");
+  const auto logs = read_filter_logs(dir + "/cells", results);
+  EXPECT_FALSE(logs.empty());
+  const auto claims = check_claims(results, logs, 1, 1000);
+  ASSERT_EQ(claims.size(), 6u);
+  EXPECT_EQ(claims[0].verdict, "reproduced") << claims[0].evidence;      // DSP ≈ 0.6 vs Perturbed ≈ 0.3
+  EXPECT_EQ(claims[3].verdict, "reproduced") << claims[3].evidence;      // online beats offline by 0.1
+  EXPECT_EQ(claims[4].verdict, "reproduced") << claims[4].evidence;      // dsp flat past 75 in the fake set
+  EXPECT_EQ(claims[5].verdict, "reproduced") << claims[5].evidence;      // the fake logs rise
+  // Perturbed better than DSP → not reproduced
+  const std::string worse = testing::fresh_dir("claims_worse");
+  testing::write_fake_results(worse, [](const testing::FakeRow& r) { return r.method == "dp" ? 0.9 : 0.1; }, 5);
+  const auto w = check_claims(read_results(worse + "/results.csv"), {}, 1, 1000);
+  EXPECT_EQ(w[0].verdict, "not reproduced") << w[0].evidence;
+  EXPECT_EQ(w[5].verdict, "inconclusive");  // no logs given
+  EXPECT_NE(w[5].evidence.find("no runs"), std::string::npos);
+}
+
+TEST(ReportClaims, PaperInconsistenciesComeFromReportedCsv) {
+  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
+  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const auto list = paper_inconsistencies(read_reported(path));
+  ASSERT_GE(list.size(), 3u);
+  EXPECT_NE(list[0].find("noise_types prints 0.96"), std::string::npos) << list[0];
+  EXPECT_NE(list[1].find("GauzeRetrieve"), std::string::npos) << list[1];
+}
+
+// Opens the page in headless Chromium and reads back what the page's own check found.
+TEST(ReportPage, RendersInHeadlessChromium) {
+  const char* chromium = "/usr/bin/chromium";
+  if (!std::filesystem::exists(chromium)) GTEST_SKIP() << chromium << " is not installed (apt-get install chromium)";
+  const ReportFiles r = make_report("page_chromium");
+  const std::string profile = testing::fresh_dir("chromium_profile");
+  const std::string dom = profile + "/dom.html";
+  const std::string cmd = std::string(chromium) +
+                          " --headless --no-sandbox --disable-gpu --disable-background-networking --disable-component-update"
+                          " --disable-sync --no-first-run --user-data-dir=" + profile +
+                          " --virtual-time-budget=10000 --dump-dom file://" + r.page + " > " + dom + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string text = read_file(dom);
+  const std::string expect = "rendered: images " + std::to_string(r.figures) + "/" + std::to_string(r.figures) + ", tables " +
+                             std::to_string(r.tables) + "/" + std::to_string(r.tables);
+  EXPECT_NE(text.find(expect), std::string::npos) << "expected '" << expect << "' in the rendered DOM";
+}
+
+}  // namespace
+}  // namespace dspbench::report

@@ -1,0 +1,102 @@
+// The paper's five tables: every cell maps to a reported.csv entry that exists, empty cells
+// print --, aggregates pool tasks, captions state the protocol.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "core/atomic_file.hpp"
+#include "report/results_table.hpp"
+#include "tests/report/fixtures.hpp"
+
+namespace dspbench::report {
+namespace {
+
+TEST(PaperTables, FiveTablesWithTheirNames) {
+  const auto tables = paper_tables();
+  std::vector<std::string> names;
+  for (const auto& t : tables) names.push_back(t.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"baselines", "noise_types", "filter_modes", "demo_counts", "mixes"}));
+}
+
+TEST(PaperTables, EveryPaperKeyIsInReportedCsv) {
+  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
+  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const auto reported = read_reported(path);
+  std::map<std::string, int> per_table;
+  for (const auto& t : paper_tables())
+    for (const auto& c : t.cells) {
+      if (c.paper_key.empty()) continue;
+      EXPECT_TRUE(reported.count(c.paper_key)) << t.name << ": " << c.paper_key;
+      ++per_table[t.name];
+    }
+  // our methods' cells of each paper table: baselines BC+DSP on 9 tasks + 3 aggregates + overall,
+  // noise_types 6 tasks × 12, filter_modes 7 × 6, demo_counts 2 × 5, mixes 7 × 12.
+  EXPECT_EQ(per_table["baselines"], 2 * (9 + 3 + 1));
+  EXPECT_EQ(per_table["noise_types"], 72);
+  EXPECT_EQ(per_table["filter_modes"], 42);
+  EXPECT_EQ(per_table["demo_counts"], 10);
+  EXPECT_EQ(per_table["mixes"], 84);
+}
+
+TEST(PaperTables, NoiseTypesColumnsMapToMethods) {
+  const auto tables = paper_tables();
+  const auto& nt = tables[1];
+  bool found = false;
+  for (const auto& c : nt.cells)
+    if (c.setting == "NeedlePick" && c.method_label == "Gaussian/Perturbed") {
+      found = true;
+      EXPECT_EQ(c.method, "dp");
+      EXPECT_EQ(c.noise, "gaussian");
+      EXPECT_EQ(c.clean, 25);
+      EXPECT_EQ(c.perturbed, 25);
+    } else if (c.setting == "NeedlePick" && c.method_label == "Type2/DSP") {
+      EXPECT_EQ(c.threshold, "strict");  // the text's threshold for trajectory-level noise
+      EXPECT_EQ(c.mode, "online");
+    }
+  EXPECT_TRUE(found);
+}
+
+TEST(PaperTables, AggregatesEmptyCellsBoldAndCaption) {
+  const std::string dir = testing::fresh_dir("tables");
+  testing::write_fake_results(dir, testing::plausible, 3);
+  const auto results = read_results(dir + "/results.csv");
+  const auto tables = paper_tables();
+  const TableContext ctx = context_from_results("fake", results);
+  EXPECT_EQ(ctx.seeds, (std::vector<uint64_t>{1, 2, 3}));
+  EXPECT_EQ(ctx.eval_episodes, 20);
+  // demo_counts: aggregates over the six manipulation tasks; the fake set has two of them.
+  const auto cells = aggregate_table(tables[3], results, {}, 1, 500);
+  for (const auto& c : cells) {
+    EXPECT_EQ(c.tasks_expected, 6);
+    EXPECT_EQ(c.n_tasks, 2);
+    EXPECT_EQ(c.runs, 3);
+  }
+  const std::string latex = table_latex(tables[3], cells, ctx);
+  EXPECT_NE(latex.find("\\toprule"), std::string::npos);
+  EXPECT_NE(latex.find("\\textbf{"), std::string::npos);
+  EXPECT_NE(latex.find("Profile \\texttt{fake}; seeds 1, 2, 3; 20 evaluation episodes"), std::string::npos) << latex;
+  EXPECT_NE(latex.find("$^{2/6}$"), std::string::npos);
+  // baselines: tasks without runs print --
+  const auto b = aggregate_table(tables[0], results, {}, 1, 500);
+  const std::string bl = table_latex(tables[0], b, ctx);
+  EXPECT_NE(bl.find("ECMReach & -- {\\scriptsize(paper --)}"), std::string::npos) << bl;
+  const std::string html = table_html(tables[0], b, ctx);
+  EXPECT_NE(html.find("<table class=\"results\" id=\"table-baselines\">"), std::string::npos);
+  EXPECT_NE(html.find("<b>"), std::string::npos);
+  // the paper's number and the difference
+  std::map<std::string, PaperValue> reported = {{reported_key("baselines", "NeedleReach", "BC"), {"0.50", "0.10"}}};
+  const auto withp = aggregate_table(tables[0], results, reported, 1, 500);
+  const std::string lp = table_latex(tables[0], withp, ctx);
+  EXPECT_NE(lp.find("(paper 0.50)}{\\scriptsize$\\,\\Delta$"), std::string::npos) << lp;
+}
+
+TEST(PaperTables, NeedleReachTableIsKept) {
+  const auto t = needle_reach_table();
+  EXPECT_EQ(t.name, "needle_reach");
+  EXPECT_EQ(t.cells.size(), 6u);
+  EXPECT_EQ(t.cells[2].threshold, "mean");
+  EXPECT_EQ(t.cells[2].mode, "online");
+}
+
+}  // namespace
+}  // namespace dspbench::report
