@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "envs/dh.hpp"
+
 
 namespace dspbench::ecm {
 namespace {
@@ -12,26 +14,18 @@ using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d rot_x(double a) { return AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
-Matrix3d rot_z(double a) { return AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
-
-// Craig's modified DH link transform: Rx(alpha)·Tx(a)·Rz(theta)·Tz(d).
-Isometry3d dh_link(double alpha, double a, double theta, double d) {
-  Isometry3d t = Isometry3d::Identity();
-  t.linear() = rot_x(alpha) * rot_z(theta);
-  t.translation() = Vector3d(a, 0, 0) + t.linear() * Vector3d(0, 0, d);
-  return t;
-}
+using dh::rot_x;
+using dh::rot_z;
 
 constexpr double kInsertionOffset = 0.3822;
 constexpr double kToolLength = 0.3829;
 
 Isometry3d dh_link_i(const Joints& q, int i) {
   switch (i) {
-    case 1: return dh_link(kPi / 2, 0, q[0] + kPi / 2, 0);
-    case 2: return dh_link(-kPi / 2, 0, q[1] - kPi / 2, 0);
-    case 3: return dh_link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
-    default: return dh_link(0, 0, q[3], kToolLength);
+    case 1: return dh::link(kPi / 2, 0, q[0] + kPi / 2, 0);
+    case 2: return dh::link(-kPi / 2, 0, q[1] - kPi / 2, 0);
+    case 3: return dh::link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
+    default: return dh::link(0, 0, q[3], kToolLength);
   }
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "envs/dh.hpp"
+
 namespace dspbench::psm {
 namespace {
 
@@ -11,17 +13,8 @@ using Eigen::Isometry3d;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d rot_x(double a) { return AngleAxisd(a, Vector3d::UnitX()).toRotationMatrix(); }
-Matrix3d rot_z(double a) { return AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
-
-// Craig's modified DH link transform: Rx(alpha)·Tx(a)·Rz(theta)·Tz(d).
-Isometry3d dh_link(double alpha, double a, double theta, double d) {
-  Isometry3d t = Isometry3d::Identity();
-  t.linear() = rot_x(alpha) * rot_z(theta);
-  // Rx(alpha)·Tx(a) leaves the x offset unchanged; Tz(d) acts along the rotated z.
-  t.translation() = Vector3d(a, 0, 0) + t.linear() * Vector3d(0, 0, d);
-  return t;
-}
+using dh::rot_x;
+using dh::rot_z;
 
 // Distance from the RCM to the pitch/roll wrist when the insertion joint reads 0 (DH table).
 constexpr double kInsertionOffset = 0.4318;
@@ -30,12 +23,12 @@ constexpr double kWristLength = 0.0091;
 
 Isometry3d dh_link_i(const Joints& q, int i) {
   switch (i) {
-    case 1: return dh_link(kPi / 2, 0, q[0] + kPi / 2, 0);
-    case 2: return dh_link(-kPi / 2, 0, q[1] - kPi / 2, 0);
-    case 3: return dh_link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
-    case 4: return dh_link(0, 0, q[3], kToolLength);
-    case 5: return dh_link(-kPi / 2, 0, q[4] - kPi / 2, 0);
-    default: return dh_link(-kPi / 2, kWristLength, q[5] - kPi / 2, 0);
+    case 1: return dh::link(kPi / 2, 0, q[0] + kPi / 2, 0);
+    case 2: return dh::link(-kPi / 2, 0, q[1] - kPi / 2, 0);
+    case 3: return dh::link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
+    case 4: return dh::link(0, 0, q[3], kToolLength);
+    case 5: return dh::link(-kPi / 2, 0, q[4] - kPi / 2, 0);
+    default: return dh::link(-kPi / 2, kWristLength, q[5] - kPi / 2, 0);
   }
 }
 

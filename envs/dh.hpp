@@ -1,0 +1,20 @@
+// Modified (Craig) Denavit–Hartenberg transforms shared by the PSM and ECM kinematics.
+#pragma once
+
+#include <Eigen/Geometry>
+
+namespace dspbench::dh {
+
+inline Eigen::Matrix3d rot_x(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+inline Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+// Link transform Rx(alpha)·Tx(a)·Rz(theta)·Tz(d): Rx(alpha)·Tx(a) leaves the x offset unchanged,
+// Tz(d) acts along the rotated z.
+inline Eigen::Isometry3d link(double alpha, double a, double theta, double d) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rot_x(alpha) * rot_z(theta);
+  t.translation() = Eigen::Vector3d(a, 0, 0) + t.linear() * Eigen::Vector3d(0, 0, d);
+  return t;
+}
+
+}  // namespace dspbench::dh
