@@ -18,6 +18,7 @@
 #include "benchmark/grid.hpp"
 #include "benchmark/sweep.hpp"
 #include "core/atomic_file.hpp"
+#include "tests/benchmark/command.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
 
@@ -26,29 +27,10 @@ namespace {
 
 const std::string kTiny = std::string(DSPBENCH_SOURCE_DIR) + "/tests/benchmark/grids/tiny.toml";
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;
-};
+using test_support::CommandResult;
 
-CommandResult run(const std::string& args) {
-  const std::string command = std::string(DSPBENCH_BINARY) + " " + args + " 2>&1";
-  CommandResult r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
-std::string temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("dspbench_sweep_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
+CommandResult run(const std::string& args) { return test_support::run_dspbench(args); }
+std::string temp_dir(const std::string& name) { return test_support::fresh_temp_dir("dspbench_sweep_" + name); }
 
 // results.csv with the wall_seconds column blanked: the rest of a row is a pure function of its key.
 std::string results_without_wall_time(const std::string& dir) {
