@@ -90,20 +90,7 @@ std::vector<GraspWaypoint> GauzeRetrieveEnv::clean_waypoints() const {
 }
 
 std::vector<GraspWaypoint> GauzeRetrieveEnv::perturbed_waypoints(int perturbation, Rng& rng) const {
-  std::vector<GraspWaypoint> w = clean_waypoints();
-  switch (perturbation) {
-    case 1:
-      return with_double_grasp(w, 1, rng);
-    case 2:
-      return with_missed_grasp(w, 1, rng);
-    case 3:
-      w[4].position = offset_in_workspace(goal_, rng, 0.06, 0.10) + Vector3d(0, 0, 0.0102 * S);
-      return w;
-    default:
-      DSP_DEMAND(false, "GauzeRetrieve has no perturbation " << perturbation
-                                                             << "; known: 0 (clean), 1 (double_grasp), 2 (didnt_grasp), 3 (wrong_goal)");
-  }
-  return w;
+  return pick_and_carry_variant("GauzeRetrieve", clean_waypoints(), perturbation, /*grasp=*/1, /*carry=*/4, goal_, rng);
 }
 
 std::unique_ptr<Env> make_gauze_retrieve() { return std::make_unique<GauzeRetrieveEnv>(); }

@@ -380,4 +380,22 @@ std::vector<double> PsmGraspEnv::state_vector() const {
   return out;
 }
 
+std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::vector<GraspWaypoint> clean,
+                                                  int perturbation, size_t grasp, size_t carry,
+                                                  const Eigen::Vector3d& goal, Rng& rng) {
+  switch (perturbation) {
+    case 1:
+      return with_double_grasp(clean, grasp, rng);
+    case 2:
+      return with_missed_grasp(clean, grasp, rng);
+    case 3:
+      clean[carry].position = offset_in_workspace(goal, rng, 0.06, 0.10) + Eigen::Vector3d(0, 0, 0.0102 * S);
+      return clean;
+    default:
+      DSP_DEMAND(false, task << " has no perturbation " << perturbation
+                             << "; known: 0 (clean), 1 (double_grasp), 2 (didnt_grasp), 3 (wrong_goal)");
+  }
+  return clean;
+}
+
 }  // namespace dspbench

@@ -150,5 +150,10 @@ std::vector<GraspWaypoint> with_double_grasp(const std::vector<GraspWaypoint>& c
 // didnt_grasp: the descent stops 0.02-0.03 above the grasp point, the jaws close on nothing there,
 // and the rest of the movement follows unchanged.
 std::vector<GraspWaypoint> with_missed_grasp(const std::vector<GraspWaypoint>& clean, size_t grasp, Rng& rng);
+// The perturbations of the pick-and-carry tasks (NeedlePick, GauzeRetrieve): 1 double_grasp,
+// 2 didnt_grasp, 3 wrong_goal (waypoint `carry` goes 0.06-0.10 away from `goal`, still 0.0102·S above).
+std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::vector<GraspWaypoint> clean,
+                                                  int perturbation, size_t grasp, size_t carry,
+                                                  const Eigen::Vector3d& goal, Rng& rng);
 
 }  // namespace dspbench
