@@ -7,25 +7,12 @@
 
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "tests/envs/digest.hpp"
 
 namespace dspbench {
 namespace {
 
-// FNV-1a over the raw bytes of doubles: bit-identical runs give identical digests.
-struct Digest {
-  uint64_t h = 0xcbf29ce484222325ull;
-  void add(double v) {
-    unsigned char bytes[sizeof v];
-    std::memcpy(bytes, &v, sizeof v);
-    for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ull;
-  }
-  void add(const VecD& v) {
-    for (double x : v) add(x);
-  }
-  void add(const std::vector<double>& v) {
-    for (double x : v) add(x);
-  }
-};
+using test_support::Digest;
 
 struct Episode {
   bool final_success = false;
