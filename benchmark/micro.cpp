@@ -3,17 +3,23 @@
 //   BM_Sample5     one 5-step DDPM sampling pass over a batch
 //   BM_Stage2Step  sampling + per-sample error + mean threshold + masked update
 //   BM_EnvStep     one env step (48 physics substeps) per registered task
+//   BM_FmaPeak     this core's fp32 FMA peak, the reference of every "% of peak"
 // Arguments are named obs/act/threads; --benchmark_format=json adds Google Benchmark's
 // context block (date, host, CPU, build type).
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <vector>
 
 #include "core/rng.hpp"
 #include "dsp/diffusion_model.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
+#include "nn/compute_threads.hpp"
 #include "nn/gemm.hpp"
 
 namespace dspbench {
@@ -38,7 +44,7 @@ struct Fixture {
   }
 };
 
-void set_threads(const benchmark::State& state) { Eigen::setNbThreads(static_cast<int>(state.range(2))); }
+void set_threads(const benchmark::State& state) { nn::set_compute_threads(static_cast<int>(state.range(2))); }
 
 void BM_Stage1Step(benchmark::State& state) {
   set_threads(state);
@@ -78,6 +84,31 @@ void network_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Stage1Step)->Apply(network_args);
 BENCHMARK(BM_Sample5)->Apply(network_args);
 BENCHMARK(BM_Stage2Step)->Apply(network_args);
+
+// The FMA peak of one core, measured in the same run as the other cases so that a "% of peak"
+// compares like with like: 16 independent chains of 512-bit FMAs (2 pipes × 4-cycle latency
+// need at least 8 in flight), 2 flops per lane.
+void BM_FmaPeak(benchmark::State& state) {
+#if defined(__AVX512F__)
+  constexpr int kChains = 16;
+  constexpr long kRounds = 1 << 16;
+  __m512 acc[kChains];
+  for (int i = 0; i < kChains; ++i) acc[i] = _mm512_set1_ps(1.0f + 1e-7f * static_cast<float>(i));
+  const __m512 mul = _mm512_set1_ps(0.9999999f), add = _mm512_set1_ps(1e-7f);
+  for (auto _ : state) {
+    for (long r = 0; r < kRounds; ++r) {
+#pragma GCC unroll 16
+      for (int i = 0; i < kChains; ++i) acc[i] = _mm512_fmadd_ps(acc[i], mul, add);
+    }
+    for (int i = 0; i < kChains; ++i) benchmark::DoNotOptimize(acc[i]);
+  }
+  state.counters["GFLOPs"] = benchmark::Counter(2.0 * 16 * kChains * kRounds * static_cast<double>(state.iterations()),
+                                                benchmark::Counter::kIsRate, benchmark::Counter::kIs1000);
+#else
+  state.SkipWithError("built without AVX-512");
+#endif
+}
+BENCHMARK(BM_FmaPeak)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 // One GEMM of the training step's shapes: args m, n, k, op(a) transposed, op(b) transposed.
 void BM_Gemm(benchmark::State& state) {

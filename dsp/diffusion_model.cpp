@@ -1,9 +1,11 @@
 #include "dsp/diffusion_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "nn/compute_threads.hpp"
 
 namespace dspbench::dsp {
 
@@ -69,6 +71,11 @@ DiffusionModel::DiffusionModel(const DiffusionOptions& options, int batch_size, 
   eps_.resize(batch_size, options.act_dim);
   d_out_.resize(batch_size, options.act_dim);
   t_.resize(batch_size);
+  kept_obs_.resize(batch_size, static_cast<Eigen::Index>(options.obs_dim) * options.obs_steps);
+  kept_act_.resize(batch_size, options.act_dim);
+  kept_eps_.resize(batch_size, options.act_dim);
+  kept_t_.resize(batch_size);
+  kept_w_.resize(batch_size);
 }
 
 float DiffusionModel::compute_gradients(const MatRM& obs, const MatRM& act, const float* t, const MatRM& eps,
@@ -79,39 +86,63 @@ float DiffusionModel::compute_gradients(const MatRM& obs, const MatRM& act, cons
   DSP_DEMAND(act.cols() == a && eps.cols() == a, "actions must have " << a << " columns, got " << act.cols());
 
   double weight_sum = 0.0;
+  Eigen::Index kept = 0;
   for (Eigen::Index i = 0; i < b; ++i) {
     const float w = sample_weight ? sample_weight[i] : 1.0f;
     DSP_DEMAND(w >= 0.0f, "sample weights must be >= 0, got " << w);
     weight_sum += w;
+    kept += w > 0.0f;
   }
   if (weight_sum == 0.0) {
     params_.zero_grads();
     return 0.0f;
   }
 
-  for (Eigen::Index i = 0; i < b; ++i) {
-    const float alpha = static_cast<float>(schedule_.alpha(t[i]));
-    const float sigma = static_cast<float>(schedule_.sigma(t[i]));
-    x_t_.row(i) = alpha * act.row(i) + sigma * eps.row(i);
-  }
-  network_.forward_condition(params_, obs, train_ws_, true);
-  network_.forward_denoiser(params_, x_t_, t, train_ws_, true);
-
-  const MatRM& target = options_.predict_noise ? eps : act;
-  d_out_ = train_ws_.out - target;
-  double loss = 0.0;
-  const double scale = 1.0 / (static_cast<double>(a) * weight_sum);
-  for (Eigen::Index i = 0; i < b; ++i) {
-    const float w = sample_weight ? sample_weight[i] : 1.0f;
-    loss += static_cast<double>(w) * d_out_.row(i).squaredNorm();
-    // d/d out of w·|out − target|²/(A·Σw); exactly 0 for dropped samples (also if out is NaN).
-    if (w == 0.0f) {
-      d_out_.row(i).setZero();
-    } else {
-      d_out_.row(i) *= static_cast<float>(2.0 * w * scale);
+  // A dropped sample (weight 0) adds exact zeros to every gradient sum, so the network runs
+  // on the kept rows only, gathered in order: the same bits, for a fraction of the work.
+  const bool gather = kept < b;
+  if (gather) {
+    const Eigen::Index cols = obs.cols();
+    if (kept_obs_.cols() != cols) kept_obs_.resize(b, cols);
+    for (Eigen::Index i = 0, j = 0; i < b; ++i) {
+      if (!(sample_weight[i] > 0.0f)) continue;
+      kept_obs_.row(j) = obs.row(i);
+      kept_act_.row(j) = act.row(i);
+      kept_eps_.row(j) = eps.row(i);
+      kept_t_[j] = t[i];
+      kept_w_[j] = sample_weight[i];
+      ++j;
     }
   }
-  network_.backward(params_, obs, x_t_, d_out_, train_ws_);
+  const Eigen::Index n = kept;
+  const nn::ConstRefRM obs_k = gather ? nn::ConstRefRM(kept_obs_.topRows(n)) : nn::ConstRefRM(obs);
+  const nn::ConstRefRM act_k = gather ? nn::ConstRefRM(kept_act_.topRows(n)) : nn::ConstRefRM(act);
+  const nn::ConstRefRM eps_k = gather ? nn::ConstRefRM(kept_eps_.topRows(n)) : nn::ConstRefRM(eps);
+  const float* t_k = gather ? kept_t_.data() : t;
+  const float* w_k = gather ? kept_w_.data() : sample_weight;
+
+  auto x_t = x_t_.topRows(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const float alpha = static_cast<float>(schedule_.alpha(t_k[i]));
+    const float sigma = static_cast<float>(schedule_.sigma(t_k[i]));
+    x_t.row(i) = alpha * act_k.row(i) + sigma * eps_k.row(i);
+  }
+  network_.resize(train_ws_, n);
+  network_.forward_condition(params_, obs_k, train_ws_, true);
+  network_.forward_denoiser(params_, x_t, t_k, train_ws_, true);
+
+  const nn::ConstRefRM& target = options_.predict_noise ? eps_k : act_k;
+  auto d_out = d_out_.topRows(n);
+  d_out = train_ws_.out - target;
+  double loss = 0.0;
+  const double scale = 1.0 / (static_cast<double>(a) * weight_sum);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const float w = w_k ? w_k[i] : 1.0f;
+    loss += static_cast<double>(w) * d_out.row(i).squaredNorm();
+    // d/d out of w·|out − target|²/(A·Σw)
+    d_out.row(i) *= static_cast<float>(2.0 * w * scale);
+  }
+  network_.backward(params_, obs_k, x_t, d_out, train_ws_);
   return static_cast<float>(loss * scale);
 }
 
@@ -125,9 +156,8 @@ float DiffusionModel::train_step(const MatRM& obs, const MatRM& act, const float
   if (!any) return 0.0f;
 
   const float loss = compute_gradients(obs, act, t_.data(), eps_, sample_weight);
-  optimizer_.step(params_);
-  nn::ema_update(ema_.values(), params_.values(), params_.size(), options_.ema_rate);
-  if (!std::isfinite(loss) || !params_.all_finite()) non_finite_ = true;
+  const bool finite = optimizer_.step(params_, ema_.values(), options_.ema_rate);
+  if (!std::isfinite(loss) || !finite) non_finite_ = true;
   return loss;
 }
 
@@ -135,39 +165,56 @@ void DiffusionModel::sample(const MatRM& obs, MatRM& actions_out, Rng& rng, bool
   const Eigen::Index b = obs.rows(), a = options_.act_dim;
   DSP_DEMAND(b > 0, "sample needs at least one observation");
   const nn::ParameterStore& weights = use_ema ? ema_ : params_;
-  network_.resize(sample_ws_, b);
+  const int steps = options_.sample_steps;
+  // Every draw first, in the order of the step loop (initial x, then the noise of steps
+  // T..2), so that each row sees the same numbers however the rows are split.
   x_.resize(b, a);
-  noise_.resize(b, a);
+  noise_.resize(b * std::max(steps - 1, 0), a);
+  for (Eigen::Index i = 0; i < x_.size(); ++i) x_.data()[i] = options_.temperature * static_cast<float>(rng.normal());
+  for (Eigen::Index i = 0; i < noise_.size(); ++i) noise_.data()[i] = static_cast<float>(rng.normal());
 
-  network_.forward_condition(weights, obs, sample_ws_, false);
-  network_.prepare_shared_condition(weights, sample_ws_);
-  for (Eigen::Index i = 0; i < x_.size(); ++i) {
-    x_.data()[i] = options_.temperature * static_cast<float>(rng.normal());
-  }
-  MatRM& pred = sample_ws_.out;
+  // Samples are independent: with two compute threads each denoises half of the rows end to
+  // end in its own workspace, with no hand-off per layer.
+  constexpr Eigen::Index kMinRowsToSplit = 64;
+  nn::for_each_part(b >= kMinRowsToSplit, [&](int part, int parts) {
+    const nn::ScopedComputeThreads one_thread(1);
+    const auto [r0, r1] = nn::part_range(b, part, parts, 8);
+    denoise_rows(weights, obs, r0, r1 - r0, sample_ws_[part]);
+  });
+  if (options_.clip_actions) x_ = x_.cwiseMax(-1.0f).cwiseMin(1.0f);
+  actions_out = x_;
+}
+
+void DiffusionModel::denoise_rows(const nn::ParameterStore& weights, const MatRM& obs, Eigen::Index r0,
+                                  Eigen::Index n, PearceWorkspace& ws) {
+  const Eigen::Index b = obs.rows();
+  network_.resize(ws, n);
+  network_.forward_condition(weights, obs.middleRows(r0, n), ws, false);
+  network_.prepare_shared_condition(weights, ws);
+  auto x = x_.middleRows(r0, n);
+  auto& pred = ws.out;
   for (int i = options_.sample_steps; i >= 1; --i) {
     const float alpha = static_cast<float>(coeffs_.alpha[i]);
     const float sigma = static_cast<float>(coeffs_.sigma[i]);
-    network_.forward_denoiser_shared_time(weights, x_, static_cast<float>(coeffs_.t[i]), sample_ws_);
+    network_.forward_denoiser_shared_time(weights, x, static_cast<float>(coeffs_.t[i]), ws);
     // pred becomes ε̂, with x̂0 = (x − σ ε̂)/α kept inside [−1, 1] when clipping.
     if (options_.predict_noise) {
       if (options_.clip_actions) {
-        pred.array() = pred.array().max((x_.array() - alpha) / sigma).min((x_.array() + alpha) / sigma);
+        pred.array() = pred.array().max((x.array() - alpha) / sigma).min((x.array() + alpha) / sigma);
       }
     } else {
       if (options_.clip_actions) pred = pred.cwiseMax(-1.0f).cwiseMin(1.0f);
-      pred = (x_ - alpha * pred) / sigma;
+      pred = (x - alpha * pred) / sigma;
     }
     const float ratio = static_cast<float>(coeffs_.ratio[i]);
     const float eps_coeff = static_cast<float>(coeffs_.eps_coeff[i]);
-    x_ = ratio * (x_ - sigma * pred) + eps_coeff * pred;
+    x = ratio * (x - sigma * pred) + eps_coeff * pred;
     if (i > 1) {
-      for (Eigen::Index k = 0; k < noise_.size(); ++k) noise_.data()[k] = static_cast<float>(rng.normal());
-      x_ += static_cast<float>(coeffs_.std[i]) * noise_;
+      // Noise of step i: block (T − i) of noise_, rows r0.. of it.
+      const Eigen::Index block = options_.sample_steps - i;
+      x += static_cast<float>(coeffs_.std[i]) * noise_.middleRows(block * b + r0, n);
     }
   }
-  if (options_.clip_actions) x_ = x_.cwiseMax(-1.0f).cwiseMin(1.0f);
-  actions_out = x_;
 }
 
 }  // namespace dspbench::dsp

@@ -87,9 +87,16 @@ class DiffusionModel {
   PearceWorkspace train_ws_;
   MatRM x_t_, eps_, d_out_;
   std::vector<float> t_;
-  // sampling buffers (grown to the largest batch sampled)
-  PearceWorkspace sample_ws_;
-  MatRM x_, noise_;
+  // the kept samples of a weighted batch, gathered
+  MatRM kept_obs_, kept_act_, kept_eps_;
+  std::vector<float> kept_t_, kept_w_;
+  // Runs the denoising loop on rows [r0, r0 + n) of x_ (and of obs) in `ws`.
+  void denoise_rows(const nn::ParameterStore& weights, const MatRM& obs, Eigen::Index r0, Eigen::Index n,
+                    PearceWorkspace& ws);
+
+  // sampling buffers (resized to the batch sampled); one workspace per compute thread
+  PearceWorkspace sample_ws_[2];
+  MatRM x_, noise_;  // noise_: the noise of every step, stacked
 };
 
 }  // namespace dspbench::dsp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 
 #include "core/error.hpp"
 #include "nn/gemm.hpp"
@@ -65,28 +66,43 @@ void PearceNetwork::init(nn::ParameterStore& store, Rng& rng) const {
 void PearceNetwork::resize(PearceWorkspace& ws, Eigen::Index batch) const {
   if (ws.batch == batch) return;
   DSP_DEMAND(batch > 0, "batch must be positive, got " << batch);
-  ws.batch = batch;
   const Eigen::Index e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim, to = config_.obs_steps;
-  const Eigen::Index frames = batch * to;
   const Eigen::Index groups = fc_[0].norm.groups();
-  for (MatRM* m : {&ws.obs_pre, &ws.obs_deriv, &ws.obs_act, &ws.cond, &ws.grad_cond}) {
-    m->resize(frames, e);
+  // Two passes over the same layout: the first (place = false) measures the arena for the
+  // capacity, the second seats every view at `batch` rows.
+  auto layout = [&](Eigen::Index cap, bool place) {
+    Eigen::Index offset = 0;
+    auto view = [&](PearceWorkspace::View& v, Eigen::Index cap_rows, Eigen::Index rows, Eigen::Index cols) {
+      if (place) new (&v) PearceWorkspace::View(ws.arena.data() + offset, rows, cols);
+      // Every view starts on a 64-byte boundary, and 5 cache lines past the previous view's
+      // end: views of 2^k bytes would otherwise all map to the same cache sets and 4K-alias.
+      offset += (cap_rows * cols + 15) / 16 * 16 + 80;
+    };
+    const Eigen::Index frames = batch * to, cap_frames = cap * to;
+    for (auto* v : {&ws.obs_pre, &ws.obs_deriv, &ws.obs_act, &ws.cond, &ws.grad_cond}) view(*v, cap_frames, frames, e);
+    for (auto* v : {&ws.act_pre, &ws.act_deriv, &ws.act_act}) view(*v, cap, batch, e);
+    view(ws.grad_emb, std::max(cap_frames, cap), std::max(frames, batch), e);
+    view(ws.time_arg, cap, batch, e / 2);
+    view(ws.cat0, cap, batch, e * (2 + to));
+    view(ws.grad_cat0, cap, batch, e * (2 + to));
+    for (auto* v : {&ws.cat1, &ws.cat2, &ws.cat3}) view(*v, cap, batch, h + a + 1);
+    for (int k = 0; k < 3; ++k) {
+      for (auto* v : {&ws.z[k], &ws.x_hat[k], &ws.gn_out[k], &ws.gelu_deriv[k], &ws.fc_out[k]}) view(*v, cap, batch, h);
+      view(ws.rstd[k], cap, batch, groups);
+    }
+    view(ws.out, cap, batch, a);
+    view(ws.cond_proj, cap, batch, h);
+    view(ws.time_row, 1, 1, e);
+    view(ws.time_proj, 1, 1, h);
+    for (auto* v : {&ws.grad_a, &ws.grad_b, &ws.grad_c}) view(*v, cap, batch, h);
+    return offset;
+  };
+  if (batch > ws.capacity) {
+    ws.arena.assign(static_cast<std::size_t>(layout(batch, false)), 0.0f);
+    ws.capacity = batch;
   }
-  for (MatRM* m : {&ws.act_pre, &ws.act_deriv, &ws.act_act}) m->resize(batch, e);
-  ws.grad_emb.resize(std::max(frames, batch), e);
-  ws.time_arg.resize(batch, e / 2);
-  ws.cat0.resize(batch, e * (2 + to));
-  ws.grad_cat0.resize(batch, e * (2 + to));
-  for (MatRM* m : {&ws.cat1, &ws.cat2, &ws.cat3}) m->resize(batch, h + a + 1);
-  for (int k = 0; k < 3; ++k) {
-    for (MatRM* m : {&ws.z[k], &ws.x_hat[k], &ws.gn_out[k], &ws.gelu_deriv[k], &ws.fc_out[k]}) m->resize(batch, h);
-    ws.rstd[k].resize(batch, groups);
-  }
-  ws.out.resize(batch, a);
-  ws.cond_proj.resize(batch, h);
-  ws.time_row.resize(1, e);
-  ws.time_proj.resize(1, h);
-  for (MatRM* m : {&ws.grad_a, &ws.grad_b, &ws.grad_c}) m->resize(batch, h);
+  layout(ws.capacity, true);
+  ws.batch = batch;
 }
 
 void PearceNetwork::forward_condition(const nn::ParameterStore& store, const ConstRefRM& obs, PearceWorkspace& ws,
@@ -133,7 +149,7 @@ void PearceNetwork::embed_action(const nn::ParameterStore& store, const ConstRef
   }
   act_out_.forward(store, ws.act_act, ws.cat0.leftCols(e));
   // Raw x is re-injected into every later layer (t is written by the callers).
-  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->middleCols(h, a) = x;
+  for (auto* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->middleCols(h, a) = x;
 }
 
 void PearceNetwork::forward_denoiser(const nn::ParameterStore& store, const ConstRefRM& x, const float* t,
@@ -141,7 +157,7 @@ void PearceNetwork::forward_denoiser(const nn::ParameterStore& store, const Cons
   const Eigen::Index b = ws.batch, e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim;
   embed_action(store, x, ws, training);
   const Eigen::Map<const Eigen::VectorXf> tv(t, b);
-  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a) = tv;
+  for (auto* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a) = tv;
 
   // Positional time embedding → cat0[:, E:2E], cosines then sines of the raw t.
   ws.time_arg.noalias() = tv * frequencies_.transpose();
@@ -164,7 +180,7 @@ void PearceNetwork::forward_denoiser_shared_time(const nn::ParameterStore& store
                                                  PearceWorkspace& ws) const {
   const Eigen::Index e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim, half = e / 2;
   embed_action(store, x, ws, false);
-  for (MatRM* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a).setConstant(t);
+  for (auto* cat : {&ws.cat1, &ws.cat2, &ws.cat3}) cat->col(h + a).setConstant(t);
   for (Eigen::Index k = 0; k < half; ++k) {
     const float arg = t * frequencies_[k];
     ws.time_row(0, k) = std::cos(arg);
@@ -201,9 +217,9 @@ void PearceNetwork::backward(nn::ParameterStore& store, const ConstRefRM& obs, c
                              const ConstRefRM& d_out, PearceWorkspace& ws) const {
   const Eigen::Index b = ws.batch, e = config_.emb_dim, to = config_.obs_steps;
   DSP_DEMAND(d_out.rows() == b && d_out.cols() == config_.act_dim, "d_out has the wrong shape");
-  MatRM& da = ws.grad_a;  // gradient w.r.t. the current hidden state
-  MatRM& dz = ws.grad_b;  // gradient w.r.t. a block's linear output
-  MatRM& dc = ws.grad_c;  // gradient arriving through a block's input
+  auto& da = ws.grad_a;  // gradient w.r.t. the current hidden state
+  auto& dz = ws.grad_b;  // gradient w.r.t. a block's linear output
+  auto& dc = ws.grad_c;  // gradient arriving through a block's input
 
   // head: out = W·[h3, x, t] + b
   head_.backward_params(store, ws.cat3, d_out);

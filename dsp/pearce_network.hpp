@@ -5,6 +5,7 @@
 
 #include "core/tensor.hpp"
 #include "nn/layers.hpp"
+#include "nn/parameter_store.hpp"
 
 namespace dspbench::dsp {
 
@@ -22,22 +23,37 @@ struct FcBlock {
   nn::GroupNorm1d norm;
 };
 
-// Every activation and gradient buffer of one batch size.
+// Every activation and gradient buffer of one batch. The buffers are views into one arena
+// that only grows: a smaller batch (a stage-2 batch without its dropped samples, or one
+// evaluation observation) re-seats the views without touching the heap.
 struct PearceWorkspace {
-  Eigen::Index batch = 0;
+  PearceWorkspace() = default;
+  PearceWorkspace(const PearceWorkspace&) = delete;
+  PearceWorkspace& operator=(const PearceWorkspace&) = delete;
+
+  Eigen::Index batch = 0;     // rows in use
+  Eigen::Index capacity = 0;  // rows the arena holds
+  nn::FloatBuffer arena;
+  using View = nn::MapRM;
   // condition net, on (B·To) frame rows
-  MatRM obs_pre, obs_deriv, obs_act, cond;
+  View obs_pre{nullptr, 0, 0}, obs_deriv{nullptr, 0, 0}, obs_act{nullptr, 0, 0}, cond{nullptr, 0, 0};
   // action embedding
-  MatRM act_pre, act_deriv, act_act;
-  MatRM time_arg;  // t_b · f_k
+  View act_pre{nullptr, 0, 0}, act_deriv{nullptr, 0, 0}, act_act{nullptr, 0, 0};
+  View time_arg{nullptr, 0, 0};  // t_b · f_k
   // trunk: cat_k = [h_k-ish, x, t] inputs; per FC block k: z, x_hat, rstd, gn out, gelu', gelu out
-  MatRM cat0, cat1, cat2, cat3;
-  MatRM z[3], x_hat[3], rstd[3], gn_out[3], gelu_deriv[3], fc_out[3];
-  MatRM out;
+  View cat0{nullptr, 0, 0}, cat1{nullptr, 0, 0}, cat2{nullptr, 0, 0}, cat3{nullptr, 0, 0};
+  View z[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View x_hat[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View rstd[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View gn_out[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View gelu_deriv[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View fc_out[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};
+  View out{nullptr, 0, 0};
   // sampling fast path: condition (+ bias) and time contributions to the first trunk layer
-  MatRM cond_proj, time_row, time_proj;
+  View cond_proj{nullptr, 0, 0}, time_row{nullptr, 0, 0}, time_proj{nullptr, 0, 0};
   // backward scratch
-  MatRM grad_a, grad_b, grad_c, grad_cat0, grad_emb, grad_cond;
+  View grad_a{nullptr, 0, 0}, grad_b{nullptr, 0, 0}, grad_c{nullptr, 0, 0}, grad_cat0{nullptr, 0, 0},
+      grad_emb{nullptr, 0, 0}, grad_cond{nullptr, 0, 0};
 };
 
 class PearceNetwork {
@@ -46,7 +62,7 @@ class PearceNetwork {
   PearceNetwork(nn::ParameterStore& store, const PearceConfig& config);
   void init(nn::ParameterStore& store, Rng& rng) const;
 
-  // Sizes `ws` for `batch` samples; a no-op when it already has that size.
+  // Sizes `ws` for `batch` samples; allocates only when `batch` exceeds every earlier size.
   void resize(PearceWorkspace& ws, Eigen::Index batch) const;
 
   // Condition net: obs is B × (To·O); the condition stays in `ws` for forward_denoiser.

@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "core/error.hpp"
+#include "nn/compute_threads.hpp"
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -250,12 +251,10 @@ void small_n_nt(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, 
   }
 }
 
-void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
-                 const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc, bool accumulate) {
-  if (tb && !ta && n <= 8 && k >= 64) {
-    small_n_nt(m, n, k, a, lda, b, ldb, c, ldc, accumulate);
-    return;
-  }
+// Columns [j_begin, j_end) of C (a multiple of kNR wide, but for the last panel).
+void gemm_columns(Eigen::Index j_begin, Eigen::Index j_end, Eigen::Index m, Eigen::Index k, const float* a,
+                  Eigen::Index lda, bool ta, const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc,
+                  bool accumulate) {
   float* bp = b_panel_buffer();
   const Eigen::Index nkb = (k + kMaxKc - 1) / kMaxKc;
   const Eigen::Index kc_nominal = (k + nkb - 1) / nkb;
@@ -264,8 +263,8 @@ void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a,
     const bool load_c = accumulate || k0 > 0;
     // A's k offset: columns (k0) of row-major A, or rows of the transposed storage.
     const float* ak = ta ? a + k0 * lda : a + k0;
-    for (Eigen::Index j0 = 0; j0 < n; j0 += kNR) {
-      const Eigen::Index nr = std::min<Eigen::Index>(kNR, n - j0);
+    for (Eigen::Index j0 = j_begin; j0 < j_end; j0 += kNR) {
+      const Eigen::Index nr = std::min<Eigen::Index>(kNR, j_end - j0);
       if (tb) {
         pack_b_t(b + j0 * ldb + k0, ldb, kc, nr, bp);
       } else {
@@ -279,6 +278,29 @@ void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a,
       }
     }
   }
+}
+
+// Below this many flops the hand-off to the second thread costs more than it saves.
+constexpr double kParallelFlops = 2.0e6;
+
+void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
+                 const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc, bool accumulate) {
+  const bool worth_it = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k) >= kParallelFlops;
+  if (tb && !ta && n <= 8 && k >= 64) {
+    // Rows of C split between the threads, in the tiles of four rows the kernel uses anyway.
+    for_each_part(worth_it && m >= 8, [&](int part, int parts) {
+      const auto [r0, r1] = part_range(m, part, parts, 4);
+      small_n_nt(r1 - r0, n, k, a + r0 * lda, lda, b, ldb, c + r0 * ldc, ldc, accumulate);
+    });
+    return;
+  }
+  // Column panels split between the threads: each C element sums its k products in the same
+  // order whichever thread computes it.
+  const Eigen::Index panels = (n + kNR - 1) / kNR;
+  for_each_part(worth_it && panels >= 2, [&](int part, int parts) {
+    const auto [p0, p1] = part_range(panels, part, parts);
+    gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, k, a, lda, ta, b, ldb, tb, c, ldc, accumulate);
+  });
 }
 
 #else  // !__AVX512F__: Eigen's blocked kernel over thread-local packing buffers.

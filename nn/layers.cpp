@@ -9,9 +9,15 @@
 #endif
 
 #include "core/error.hpp"
+#include "nn/compute_threads.hpp"
 #include "nn/gemm.hpp"
 
 namespace dspbench::nn {
+
+namespace {
+// Elementwise passes smaller than this stay on one thread.
+constexpr Eigen::Index kParallelElements = 16384;
+}  // namespace
 
 Linear::Linear(ParameterStore& store, int in_features, int out_features)
     : in_(in_features), out_(out_features) {
@@ -78,7 +84,10 @@ void GroupNorm1d::forward(const ParameterStore& store, const ConstRefRM& x, RefR
     // x_hat and the affine output together.
     const float* gamma = store.values() + weight_.offset;
     const float* beta = store.values() + bias_.offset;
-    for (Eigen::Index r = 0; r < x.rows(); ++r) {
+    // Rows are independent: split between the compute threads.
+    for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
+    const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
+    for (Eigen::Index r = r_begin; r < r_end; ++r) {
       const float* xr = x.data() + r * x.outerStride();
       float* xhr = x_hat.data() + r * x_hat.outerStride();
       float* yr = y.data() + r * y.outerStride();
@@ -105,6 +114,7 @@ void GroupNorm1d::forward(const ParameterStore& store, const ConstRefRM& x, RefR
         }
       }
     }
+    });
     return;
   }
 #endif
@@ -139,11 +149,15 @@ void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const
     const float* gp = store.values() + weight_.offset;
     float* dg = store.grads() + weight_.offset;
     float* db = store.grads() + bias_.offset;
+    // Groups (not rows) are split between the compute threads: each column of dγ and dβ then
+    // sums its rows in the same order on one or two threads.
+    for_each_part(dy.size() >= kParallelElements && groups_ >= 2, [&](int part, int parts) {
+    const auto [g_begin, g_end] = part_range(groups_, part, parts);
     for (Eigen::Index r = 0; r < dy.rows(); ++r) {
       const float* dyr = dy.data() + r * dy.outerStride();
       const float* xhr = x_hat.data() + r * x_hat.outerStride();
       float* dxr = dx.data() + r * dx.outerStride();
-      for (Eigen::Index g = 0; g < groups_; ++g) {
+      for (Eigen::Index g = g_begin; g < g_end; ++g) {
         const Eigen::Index o = g * gs;
         __m512 s1 = _mm512_setzero_ps(), s2 = _mm512_setzero_ps();
         for (Eigen::Index j = o; j < o + gs; j += 16) {
@@ -164,6 +178,7 @@ void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const
         }
       }
     }
+    });
     return;
   }
 #endif
@@ -198,7 +213,9 @@ void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
   const __m512 s = _mm512_set1_ps(static_cast<float>(M_SQRT1_2));
   const __m512 mhalf = _mm512_set1_ps(-0.5f), inv_sqrt_2pi = _mm512_set1_ps(0.3989422804014327f);
   const Eigen::Index cols = x.cols();
-  for (Eigen::Index r = 0; r < x.rows(); ++r) {
+  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
+  const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
+  for (Eigen::Index r = r_begin; r < r_end; ++r) {
     const float* xr = x.data() + r * x.outerStride();
     float* yr = y.data() + r * y.outerStride();
     float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
@@ -218,6 +235,7 @@ void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
       }
     }
   }
+  });
 }
 #endif
 
@@ -286,7 +304,10 @@ void activation_forward_train(Activation a, const ConstRefRM& x, RefRM y, RefRM 
 }
 
 void activation_backward(const ConstRefRM& dydx, const ConstRefRM& dy, RefRM dx) {
-  dx.array() = dy.array() * dydx.array();
+  for_each_part(dx.size() >= kParallelElements, [&](int part, int parts) {
+    const auto [r0, r1] = part_range(dx.rows(), part, parts);
+    dx.middleRows(r0, r1 - r0).array() = dy.middleRows(r0, r1 - r0).array() * dydx.middleRows(r0, r1 - r0).array();
+  });
 }
 
 }  // namespace dspbench::nn

@@ -20,7 +20,9 @@ struct AdamWOptions {
 class AdamW {
  public:
   AdamW(std::size_t num_params, const AdamWOptions& options);
-  void step(ParameterStore& store);
+  // One update of every parameter; with `ema`, also ema ← rate·ema + (1 − rate)·p in the same
+  // pass. Returns false when an updated parameter is not finite.
+  bool step(ParameterStore& store, float* ema = nullptr, float ema_rate = 0.0f);
   int64_t step_count() const { return step_; }
   const AdamWOptions& options() const { return options_; }
 
