@@ -25,13 +25,16 @@ const Vector3d kReachHigh(0.55, 0.05, 0.70);
 class EcmReachExpert : public Expert {
  public:
   explicit EcmReachExpert(const EcmReachEnv& env) : env_(env) {}
+  // SurRoL's law max-abs normalises d = (g - a) / 1 cm before the gain 0.2: at most 2 mm per step,
+  // so goals near the far corners of the box (10 cm away in z) stay unreached after 50 steps
+  // (0.975 of 200 episodes). We normalise after the gain instead, as for MisOrient: the same
+  // law within 1 cm of the goal, up to 1 cm per step (the action's full scale) further out.
   VecD act() override {
-    // Both points in the RCM frame (the action frame); steps of at most 2 mm per axis.
     const Vector3d goal_rcm = ecm::rcm_world_pose().inverse() * env_.goal();
-    Vector3d d = (goal_rcm - env_.end_position_rcm()) / 0.01;
-    const double largest = d.cwiseAbs().maxCoeff();
-    if (largest > 1.0) d /= largest;
-    return VecD(0.2 * d);
+    Vector3d a = 0.2 * (goal_rcm - env_.end_position_rcm()) / 0.01;
+    const double largest = a.cwiseAbs().maxCoeff();
+    if (largest > 1.0) a /= largest;
+    return VecD(a);
   }
   bool deviating() const override { return false; }
 
