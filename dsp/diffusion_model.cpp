@@ -76,6 +76,7 @@ DiffusionModel::DiffusionModel(const DiffusionOptions& options, int batch_size, 
   kept_eps_.resize(batch_size, options.act_dim);
   kept_t_.resize(batch_size);
   kept_w_.resize(batch_size);
+  row_loss_.resize(batch_size);
 }
 
 float DiffusionModel::compute_gradients(const MatRM& obs, const MatRM& act, const float* t, const MatRM& eps,
@@ -122,27 +123,43 @@ float DiffusionModel::compute_gradients(const MatRM& obs, const MatRM& act, cons
   const float* w_k = gather ? kept_w_.data() : sample_weight;
 
   auto x_t = x_t_.topRows(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const float alpha = static_cast<float>(schedule_.alpha(t_k[i]));
-    const float sigma = static_cast<float>(schedule_.sigma(t_k[i]));
-    x_t.row(i) = alpha * act_k.row(i) + sigma * eps_k.row(i);
-  }
-  network_.resize(train_ws_, n);
-  network_.forward_condition(params_, obs_k, train_ws_, true);
-  network_.forward_denoiser(params_, x_t, t_k, train_ws_, true);
-
-  const nn::ConstRefRM& target = options_.predict_noise ? eps_k : act_k;
   auto d_out = d_out_.topRows(n);
-  d_out = train_ws_.out - target;
-  double loss = 0.0;
   const double scale = 1.0 / (static_cast<double>(a) * weight_sum);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const float w = w_k ? w_k[i] : 1.0f;
-    loss += static_cast<double>(w) * d_out.row(i).squaredNorm();
-    // d/d out of w·|out − target|²/(A·Σw)
-    d_out.row(i) *= static_cast<float>(2.0 * w * scale);
-  }
-  network_.backward(params_, obs_k, x_t, d_out, train_ws_);
+  network_.resize(train_ws_, n);
+  // Forward and the backward to every layer's output gradient are row-independent: with two
+  // compute threads each takes half of the rows end to end. The parameter gradients then
+  // reduce over all rows, each thread writing a disjoint share. Either way every number is
+  // computed by the same operations in the same order as on one thread.
+  constexpr Eigen::Index kMinRowsToSplit = 64;
+  nn::for_each_part(n >= kMinRowsToSplit, [&](int part, int parts) {
+    const nn::ScopedComputeThreads one_thread(1);
+    const auto [r0, r1] = nn::part_range(n, part, parts, 8);
+    const Eigen::Index rows = r1 - r0;
+    PearceWorkspace& ws = parts == 1 ? train_ws_ : slice_ws_[part];
+    if (parts > 1) network_.slice_rows(train_ws_, r0, rows, ws);
+    for (Eigen::Index i = r0; i < r1; ++i) {
+      const float alpha = static_cast<float>(schedule_.alpha(t_k[i]));
+      const float sigma = static_cast<float>(schedule_.sigma(t_k[i]));
+      x_t.row(i) = alpha * act_k.row(i) + sigma * eps_k.row(i);
+    }
+    network_.forward_condition(params_, obs_k.middleRows(r0, rows), ws, true);
+    network_.forward_denoiser(params_, x_t.middleRows(r0, rows), t_k + r0, ws, true);
+    const nn::ConstRefRM& target = options_.predict_noise ? eps_k : act_k;
+    for (Eigen::Index i = r0; i < r1; ++i) {
+      const float w = w_k ? w_k[i] : 1.0f;
+      d_out.row(i) = ws.out.row(i - r0) - target.row(i);
+      row_loss_[i] = static_cast<double>(w) * d_out.row(i).squaredNorm();
+      // d/d out of w·|out − target|²/(A·Σw)
+      d_out.row(i) *= static_cast<float>(2.0 * w * scale);
+    }
+    network_.backward_inputs(params_, d_out.middleRows(r0, rows), ws);
+  });
+  nn::for_each_part(n >= kMinRowsToSplit, [&](int part, int parts) {
+    const nn::ScopedComputeThreads one_thread(1);
+    network_.backward_params(params_, obs_k, x_t, d_out, train_ws_, part, parts);
+  });
+  double loss = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) loss += row_loss_[i];
   return static_cast<float>(loss * scale);
 }
 

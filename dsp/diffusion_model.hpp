@@ -90,6 +90,8 @@ class DiffusionModel {
   // the kept samples of a weighted batch, gathered
   MatRM kept_obs_, kept_act_, kept_eps_;
   std::vector<float> kept_t_, kept_w_;
+  std::vector<double> row_loss_;
+  PearceWorkspace slice_ws_[2];  // row slices of train_ws_, one per compute thread
   // Runs the denoising loop on rows [r0, r0 + n) of x_ (and of obs) in `ws`.
   void denoise_rows(const nn::ParameterStore& weights, const MatRM& obs, Eigen::Index r0, Eigen::Index n,
                     PearceWorkspace& ws);

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <new>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "nn/gemm.hpp"
@@ -63,38 +66,56 @@ void PearceNetwork::init(nn::ParameterStore& store, Rng& rng) const {
   obs_out_.init(store, rng);
 }
 
+template <class Fn>
+void PearceNetwork::for_each_view(PearceWorkspace& ws, Fn&& fn) {
+  for (auto* v : {&ws.obs_pre, &ws.obs_deriv, &ws.obs_act, &ws.cond, &ws.grad_cond, &ws.d_frames}) fn(*v, 1);
+  for (auto* v : {&ws.act_pre, &ws.act_deriv, &ws.act_act, &ws.d_emb, &ws.time_arg, &ws.cat0, &ws.grad_cat0,
+                  &ws.cat1, &ws.cat2, &ws.cat3}) {
+    fn(*v, 0);
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (auto* v : {&ws.z[k], &ws.x_hat[k], &ws.gn_out[k], &ws.gelu_deriv[k], &ws.fc_out[k], &ws.rstd[k],
+                    &ws.d_gn[k], &ws.d_z[k]}) {
+      fn(*v, 0);
+    }
+  }
+  for (auto* v : {&ws.out, &ws.cond_proj, &ws.grad_a, &ws.grad_c}) fn(*v, 0);
+  for (auto* v : {&ws.time_row, &ws.time_proj}) fn(*v, 2);
+}
+
 void PearceNetwork::resize(PearceWorkspace& ws, Eigen::Index batch) const {
   if (ws.batch == batch) return;
   DSP_DEMAND(batch > 0, "batch must be positive, got " << batch);
+  DSP_DEMAND(ws.capacity > 0 || ws.batch == 0, "a row slice of a workspace cannot be resized");
   const Eigen::Index e = config_.emb_dim, h = config_.hidden_dim, a = config_.act_dim, to = config_.obs_steps;
   const Eigen::Index groups = fc_[0].norm.groups();
+  // Columns of each view, in for_each_view's order.
+  // (A fixed array: a stage-2 batch changes size every step, and resizing must not allocate.)
+  std::array<Eigen::Index, 64> cols{};
+  std::size_t ncols = 0;
+  for (Eigen::Index c : {e, e, e, e, e, e, e, e, e, e, e / 2, e * (2 + to), e * (2 + to), h + a + 1, h + a + 1,
+                         h + a + 1}) {
+    cols[ncols++] = c;
+  }
+  for (int k = 0; k < 3; ++k) {
+    for (Eigen::Index c : {h, h, h, h, h, groups, h, h}) cols[ncols++] = c;
+  }
+  for (Eigen::Index c : {a, h, h, h, e, h}) cols[ncols++] = c;
   // Two passes over the same layout: the first (place = false) measures the arena for the
   // capacity, the second seats every view at `batch` rows.
   auto layout = [&](Eigen::Index cap, bool place) {
     Eigen::Index offset = 0;
-    auto view = [&](PearceWorkspace::View& v, Eigen::Index cap_rows, Eigen::Index rows, Eigen::Index cols) {
-      if (place) new (&v) PearceWorkspace::View(ws.arena.data() + offset, rows, cols);
+    std::size_t i = 0;
+    for_each_view(ws, [&](PearceWorkspace::View& v, int kind) {
+      const Eigen::Index c = cols[i++];
+      const Eigen::Index cap_rows = kind == 0 ? cap : kind == 1 ? cap * to : 1;
+      const Eigen::Index rows = kind == 0 ? batch : kind == 1 ? batch * to : 1;
+      if (place) new (&v) PearceWorkspace::View(ws.arena.data() + offset, rows, c);
       // Every view starts on a 64-byte boundary, and 5 cache lines past the previous view's
       // end: views of 2^k bytes would otherwise all map to the same cache sets and 4K-alias.
-      offset += (cap_rows * cols + 15) / 16 * 16 + 80;
-    };
-    const Eigen::Index frames = batch * to, cap_frames = cap * to;
-    for (auto* v : {&ws.obs_pre, &ws.obs_deriv, &ws.obs_act, &ws.cond, &ws.grad_cond}) view(*v, cap_frames, frames, e);
-    for (auto* v : {&ws.act_pre, &ws.act_deriv, &ws.act_act}) view(*v, cap, batch, e);
-    view(ws.grad_emb, std::max(cap_frames, cap), std::max(frames, batch), e);
-    view(ws.time_arg, cap, batch, e / 2);
-    view(ws.cat0, cap, batch, e * (2 + to));
-    view(ws.grad_cat0, cap, batch, e * (2 + to));
-    for (auto* v : {&ws.cat1, &ws.cat2, &ws.cat3}) view(*v, cap, batch, h + a + 1);
-    for (int k = 0; k < 3; ++k) {
-      for (auto* v : {&ws.z[k], &ws.x_hat[k], &ws.gn_out[k], &ws.gelu_deriv[k], &ws.fc_out[k]}) view(*v, cap, batch, h);
-      view(ws.rstd[k], cap, batch, groups);
-    }
-    view(ws.out, cap, batch, a);
-    view(ws.cond_proj, cap, batch, h);
-    view(ws.time_row, 1, 1, e);
-    view(ws.time_proj, 1, 1, h);
-    for (auto* v : {&ws.grad_a, &ws.grad_b, &ws.grad_c}) view(*v, cap, batch, h);
+      offset += (cap_rows * c + 15) / 16 * 16 + 80;
+    });
+    DSP_ASSERT(i == ncols, "workspace layout");
     return offset;
   };
   if (batch > ws.capacity) {
@@ -103,6 +124,30 @@ void PearceNetwork::resize(PearceWorkspace& ws, Eigen::Index batch) const {
   }
   layout(ws.capacity, true);
   ws.batch = batch;
+}
+
+void PearceNetwork::slice_rows(PearceWorkspace& full, Eigen::Index r0, Eigen::Index n, PearceWorkspace& slice) const {
+  DSP_DEMAND(r0 >= 0 && n > 0 && r0 + n <= full.batch,
+             "rows [" << r0 << ", " << r0 + n << ") are outside a workspace of " << full.batch);
+  const Eigen::Index to = config_.obs_steps;
+  std::array<std::pair<float*, Eigen::Index>, 64> views;  // (data, cols) of full, in order; no heap
+  std::size_t count = 0;
+  for_each_view(full, [&](PearceWorkspace::View& v, int) {
+    DSP_ASSERT(count < views.size(), "more workspace views than slots");
+    views[count++] = {v.data(), v.cols()};
+  });
+  std::size_t i = 0;
+  for_each_view(slice, [&](PearceWorkspace::View& v, int kind) {
+    const auto [data, c] = views[i++];
+    if (kind == 2) {
+      new (&v) PearceWorkspace::View(data, 1, c);
+    } else {
+      const Eigen::Index per = kind == 1 ? to : 1;
+      new (&v) PearceWorkspace::View(data + r0 * per * c, n * per, c);
+    }
+  });
+  slice.batch = n;
+  slice.capacity = 0;
 }
 
 void PearceNetwork::forward_condition(const nn::ParameterStore& store, const ConstRefRM& obs, PearceWorkspace& ws,
@@ -206,56 +251,68 @@ void PearceNetwork::forward_trunk(const nn::ParameterStore& store, PearceWorkspa
   head_.forward(store, ws.cat3, ws.out);
 }
 
-void PearceNetwork::fc_backward(nn::ParameterStore& store, int k, const ConstRefRM& in, const ConstRefRM& d_fc_out,
-                                RefRM d_z, PearceWorkspace& ws) const {
-  nn::activation_backward(ws.gelu_deriv[k], d_fc_out, d_z);
-  fc_[k].norm.backward(store, ws.x_hat[k], ws.rstd[k], d_z, d_z);
-  fc_[k].linear.backward_params(store, in, d_z);
+void PearceNetwork::fc_backward_input(const nn::ParameterStore& store, int k, const ConstRefRM& d_fc_out,
+                                      PearceWorkspace& ws) const {
+  nn::activation_backward(ws.gelu_deriv[k], d_fc_out, ws.d_gn[k]);
+  fc_[k].norm.backward_input(store, ws.x_hat[k], ws.rstd[k], ws.d_gn[k], ws.d_z[k]);
 }
 
 void PearceNetwork::backward(nn::ParameterStore& store, const ConstRefRM& obs, const ConstRefRM& x,
                              const ConstRefRM& d_out, PearceWorkspace& ws) const {
+  backward_inputs(store, d_out, ws);
+  backward_params(store, obs, x, d_out, ws, 0, 1);
+}
+
+void PearceNetwork::backward_inputs(const nn::ParameterStore& store, const ConstRefRM& d_out,
+                                    PearceWorkspace& ws) const {
   const Eigen::Index b = ws.batch, e = config_.emb_dim, to = config_.obs_steps;
   DSP_DEMAND(d_out.rows() == b && d_out.cols() == config_.act_dim, "d_out has the wrong shape");
   auto& da = ws.grad_a;  // gradient w.r.t. the current hidden state
-  auto& dz = ws.grad_b;  // gradient w.r.t. a block's linear output
   auto& dc = ws.grad_c;  // gradient arriving through a block's input
 
   // head: out = W·[h3, x, t] + b
-  head_.backward_params(store, ws.cat3, d_out);
   head_.backward_input(store, d_out, da);  // d h3
   // h3 = fc2 + s2, s2 = cat2 left block
-  fc_backward(store, 2, ws.cat2, da, dz, ws);
-  fc_[2].linear.backward_input(store, dz, dc);
+  fc_backward_input(store, 2, da, ws);
+  fc_[2].linear.backward_input(store, ws.d_z[2], dc);
   dc += da;  // d s2
   // s2 = (fc1 + s1)·k: both branches receive d s2 · k
   da = dc * kResidualScale;
-  fc_backward(store, 1, ws.cat1, da, dz, ws);
-  fc_[1].linear.backward_input(store, dz, dc);
+  fc_backward_input(store, 1, da, ws);
+  fc_[1].linear.backward_input(store, ws.d_z[1], dc);
   dc += da;  // d s1
   // s1 = fc0 · k
   da = dc * kResidualScale;
-  fc_backward(store, 0, ws.cat0, da, dz, ws);
+  fc_backward_input(store, 0, da, ws);
   // Only the action-embedding and condition columns of cat0 need a gradient (the time
   // embedding has no parameters), which saves a third of this product.
   const auto w0 = store.value(fc_[0].linear.weight());
-  nn::gemm(dz, nn::Op::kNone, w0.leftCols(e), nn::Op::kNone, ws.grad_cat0.leftCols(e), false);
-  nn::gemm(dz, nn::Op::kNone, w0.rightCols(to * e), nn::Op::kNone, ws.grad_cat0.rightCols(to * e), false);
+  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.leftCols(e), nn::Op::kNone, ws.grad_cat0.leftCols(e), false);
+  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.rightCols(to * e), nn::Op::kNone, ws.grad_cat0.rightCols(to * e), false);
 
   // Action embedding (cat0[:, 0:E]); no gradient w.r.t. the data x is needed.
-  auto d_emb = ws.grad_emb.topRows(b);
-  act_out_.backward_params(store, ws.act_act, ws.grad_cat0.leftCols(e));
-  act_out_.backward_input(store, ws.grad_cat0.leftCols(e), d_emb);
-  nn::activation_backward(ws.act_deriv, d_emb, d_emb);
-  act_in_.backward_params(store, x, d_emb);
+  act_out_.backward_input(store, ws.grad_cat0.leftCols(e), ws.d_emb);
+  nn::activation_backward(ws.act_deriv, ws.d_emb, ws.d_emb);
 
   // Condition net (cat0[:, 2E:]), back on frame rows.
   nn::MapRM(ws.grad_cond.data(), b, to * e) = ws.grad_cat0.rightCols(to * e);
-  auto d_frames = ws.grad_emb.topRows(b * to);
-  obs_out_.backward_params(store, ws.obs_act, ws.grad_cond);
-  obs_out_.backward_input(store, ws.grad_cond, d_frames);
-  nn::activation_backward(ws.obs_deriv, d_frames, d_frames);
-  obs_in_.backward_params(store, as_frames(obs, to, config_.obs_dim), d_frames);
+  obs_out_.backward_input(store, ws.grad_cond, ws.d_frames);
+  nn::activation_backward(ws.obs_deriv, ws.d_frames, ws.d_frames);
+}
+
+void PearceNetwork::backward_params(nn::ParameterStore& store, const ConstRefRM& obs, const ConstRefRM& x,
+                                    const ConstRefRM& d_out, const PearceWorkspace& ws, int part, int parts) const {
+  const Eigen::Index e = config_.emb_dim, to = config_.obs_steps;
+  head_.backward_params_part(store, ws.cat3, d_out, part, parts);
+  const PearceWorkspace::View* inputs[3] = {&ws.cat0, &ws.cat1, &ws.cat2};
+  for (int k = 2; k >= 0; --k) {
+    fc_[k].norm.backward_params_part(store, ws.x_hat[k], ws.d_gn[k], part, parts);
+    fc_[k].linear.backward_params_part(store, *inputs[k], ws.d_z[k], part, parts);
+  }
+  act_out_.backward_params_part(store, ws.act_act, ws.grad_cat0.leftCols(e), part, parts);
+  act_in_.backward_params_part(store, x, ws.d_emb, part, parts);
+  obs_out_.backward_params_part(store, ws.obs_act, ws.grad_cond, part, parts);
+  obs_in_.backward_params_part(store, as_frames(obs, to, config_.obs_dim), ws.d_frames, part, parts);
 }
 
 }  // namespace dspbench::dsp

@@ -51,9 +51,11 @@ struct PearceWorkspace {
   View out{nullptr, 0, 0};
   // sampling fast path: condition (+ bias) and time contributions to the first trunk layer
   View cond_proj{nullptr, 0, 0}, time_row{nullptr, 0, 0}, time_proj{nullptr, 0, 0};
-  // backward scratch
-  View grad_a{nullptr, 0, 0}, grad_b{nullptr, 0, 0}, grad_c{nullptr, 0, 0}, grad_cat0{nullptr, 0, 0},
-      grad_emb{nullptr, 0, 0}, grad_cond{nullptr, 0, 0};
+  // backward: running gradients, and per layer the output gradients the parameter pass needs
+  View grad_a{nullptr, 0, 0}, grad_c{nullptr, 0, 0}, grad_cat0{nullptr, 0, 0}, grad_cond{nullptr, 0, 0};
+  View d_gn[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};  // into GroupNorm k
+  View d_z[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};   // into linear k
+  View d_emb{nullptr, 0, 0}, d_frames{nullptr, 0, 0};                 // into act_in_, obs_in_
 };
 
 class PearceNetwork {
@@ -83,9 +85,20 @@ class PearceNetwork {
                                     PearceWorkspace& ws) const;
 
   // After training-mode forwards of both parts: writes every parameter gradient for the
-  // output gradient d_out (B × A).
+  // output gradient d_out (B × A). = backward_inputs, then backward_params as one part.
   void backward(nn::ParameterStore& store, const nn::ConstRefRM& obs, const nn::ConstRefRM& x,
                 const nn::ConstRefRM& d_out, PearceWorkspace& ws) const;
+  // The two passes of backward. backward_inputs propagates d_out to every layer's output
+  // gradient; rows are independent, so it may run on a row slice (slice_rows). The parameter
+  // pass reduces over all rows; part `part` of `parts` writes a disjoint share of every
+  // gradient, each element exactly as one part would.
+  void backward_inputs(const nn::ParameterStore& store, const nn::ConstRefRM& d_out, PearceWorkspace& ws) const;
+  void backward_params(nn::ParameterStore& store, const nn::ConstRefRM& obs, const nn::ConstRefRM& x,
+                       const nn::ConstRefRM& d_out, const PearceWorkspace& ws, int part, int parts) const;
+
+  // Seats `slice`'s views on rows [r0, r0 + n) of `full`'s (no copy, no allocation). The
+  // slice must not be resized.
+  void slice_rows(PearceWorkspace& full, Eigen::Index r0, Eigen::Index n, PearceWorkspace& slice) const;
 
   const PearceConfig& config() const { return config_; }
   int condition_dim() const { return config_.emb_dim * config_.obs_steps; }
@@ -100,9 +113,13 @@ class PearceNetwork {
                     bool training) const;
   // Everything after block 0's linear layer (which left its output in ws.z[0]).
   void forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training) const;
-  // d_fc_out → d(linear output) in `d_z` (may alias d_fc_out), then parameter gradients.
-  void fc_backward(nn::ParameterStore& store, int k, const nn::ConstRefRM& in, const nn::ConstRefRM& d_fc_out,
-                   nn::RefRM d_z, PearceWorkspace& ws) const;
+  // d_fc_out → ws.d_gn[k] → ws.d_z[k] (the gradient of block k's linear output).
+  void fc_backward_input(const nn::ParameterStore& store, int k, const nn::ConstRefRM& d_fc_out,
+                         PearceWorkspace& ws) const;
+  // Calls fn(view, rows kind) for every view of ws in layout order; kind 0: batch rows,
+  // 1: frame rows (batch · To), 2: one row.
+  template <class Fn>
+  static void for_each_view(PearceWorkspace& ws, Fn&& fn);
 
   PearceConfig config_;
   nn::Linear obs_in_, obs_out_;  // PearceObsCondition

@@ -283,23 +283,30 @@ void gemm_columns(Eigen::Index j_begin, Eigen::Index j_end, Eigen::Index m, Eige
 // Below this many flops the hand-off to the second thread costs more than it saves.
 constexpr double kParallelFlops = 2.0e6;
 
+bool narrow_nt(Eigen::Index n, Eigen::Index k, bool ta, bool tb) { return tb && !ta && n <= 8 && k >= 64; }
+
+void gemm_avx512_part(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
+                      const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc, bool accumulate, int part,
+                      int parts) {
+  if (narrow_nt(n, k, ta, tb)) {
+    // Rows of C, in the tiles of four rows the kernel uses anyway.
+    const auto [r0, r1] = part_range(m, part, parts, 4);
+    if (r1 > r0) small_n_nt(r1 - r0, n, k, a + r0 * lda, lda, b, ldb, c + r0 * ldc, ldc, accumulate);
+    return;
+  }
+  // Column panels: each C element sums its k products in the same order whichever part
+  // computes it.
+  const Eigen::Index panels = (n + kNR - 1) / kNR;
+  const auto [p0, p1] = part_range(panels, part, parts);
+  if (p1 > p0) gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, k, a, lda, ta, b, ldb, tb, c, ldc, accumulate);
+}
+
 void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
                  const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc, bool accumulate) {
   const bool worth_it = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k) >= kParallelFlops;
-  if (tb && !ta && n <= 8 && k >= 64) {
-    // Rows of C split between the threads, in the tiles of four rows the kernel uses anyway.
-    for_each_part(worth_it && m >= 8, [&](int part, int parts) {
-      const auto [r0, r1] = part_range(m, part, parts, 4);
-      small_n_nt(r1 - r0, n, k, a + r0 * lda, lda, b, ldb, c + r0 * ldc, ldc, accumulate);
-    });
-    return;
-  }
-  // Column panels split between the threads: each C element sums its k products in the same
-  // order whichever thread computes it.
-  const Eigen::Index panels = (n + kNR - 1) / kNR;
-  for_each_part(worth_it && panels >= 2, [&](int part, int parts) {
-    const auto [p0, p1] = part_range(panels, part, parts);
-    gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, k, a, lda, ta, b, ldb, tb, c, ldc, accumulate);
+  const bool splits = narrow_nt(n, k, ta, tb) ? m >= 8 : n > kNR;
+  for_each_part(worth_it && splits, [&](int part, int parts) {
+    gemm_avx512_part(m, n, k, a, lda, ta, b, ldb, tb, c, ldc, accumulate, part, parts);
   });
 }
 
@@ -338,6 +345,30 @@ void run_colmajor(Eigen::Index rows, Eigen::Index cols, Eigen::Index depth, cons
 #endif
 
 }  // namespace
+
+void gemm_part(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate, int part,
+               int parts) {
+#if defined(__AVX512F__)
+  const bool ta = op_a == Op::kTranspose, tb = op_b == Op::kTranspose;
+  const Eigen::Index m = ta ? a.cols() : a.rows();
+  const Eigen::Index k = ta ? a.rows() : a.cols();
+  const Eigen::Index n = tb ? b.rows() : b.cols();
+  DSP_ASSERT((tb ? b.cols() : b.rows()) == k && c.rows() == m && c.cols() == n, "gemm shapes");
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate && part == 0) c.setZero();
+    return;
+  }
+  gemm_avx512_part(m, n, k, a.data(), a.outerStride(), ta, b.data(), b.outerStride(), tb, c.data(), c.outerStride(),
+                   accumulate, part, parts);
+#else
+  // Eigen's kernel cannot be split without changing its sums: part 0 does all of it.
+  if (part == 0) {
+    const ScopedComputeThreads one(1);
+    gemm(a, op_a, b, op_b, c, accumulate);
+  }
+#endif
+}
 
 void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate) {
   const bool ta = op_a == Op::kTranspose, tb = op_b == Op::kTranspose;

@@ -18,6 +18,14 @@ enum class Op { kNone, kTranspose };
 
 // c = op(a)·op(b) (accumulate = false) or c += op(a)·op(b) (accumulate = true).
 // c must already have the product's shape and must not alias a or b.
+// Uses the calling thread's compute threads (nn/compute_threads.hpp) when the product is
+// large enough; the result does not depend on it.
 void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate);
+
+// Part `part` of `parts` of the same product, on the calling thread only: a contiguous range
+// of C's column panels (or, for narrow C, of its rows). The parts together write all of C,
+// each element exactly as gemm() does.
+void gemm_part(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate, int part,
+               int parts);
 
 }  // namespace dspbench::nn

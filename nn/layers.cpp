@@ -54,6 +54,18 @@ void Linear::backward_params(ParameterStore& store, const ConstRefRM& x, const C
   for (Eigen::Index r = 0; r < dy.rows(); ++r) db += dy.row(r);
 }
 
+void Linear::backward_params_part(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy, int part,
+                                  int parts) const {
+  DSP_ASSERT(x.cols() == in_ && dy.cols() == out_ && dy.rows() == x.rows(), "Linear::backward shapes");
+  auto dw = store.grad(weight_);
+  gemm_part(dy, Op::kTranspose, x, Op::kNone, dw, false, part, parts);
+  const auto [j0, j1] = part_range(out_, part, parts, 16);
+  if (j1 <= j0) return;
+  Eigen::Map<Eigen::RowVectorXf> db(store.grads() + bias_.offset + j0, j1 - j0);
+  db.setZero();
+  for (Eigen::Index r = 0; r < dy.rows(); ++r) db += dy.row(r).segment(j0, j1 - j0);
+}
+
 void Linear::backward_input(const ParameterStore& store, const ConstRefRM& dy, RefRM dx) const {
   DSP_ASSERT(dy.cols() == out_ && dx.rows() == dy.rows() && dx.cols() <= in_, "Linear::backward_input shapes");
   const auto w = store.value(weight_);
@@ -198,6 +210,69 @@ void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const
       dseg = (dseg - m1 - xseg * m2) * rstd(r, g);
     }
   }
+}
+
+void GroupNorm1d::backward_params_part(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& dy,
+                                       int part, int parts) const {
+  const auto [j0, j1] = part_range(features_, part, parts, 16);
+  if (j1 <= j0) return;
+  const Eigen::Index w = j1 - j0;
+  Eigen::Map<Eigen::RowVectorXf> dgamma(store.grads() + weight_.offset + j0, w);
+  Eigen::Map<Eigen::RowVectorXf> dbeta(store.grads() + bias_.offset + j0, w);
+  dgamma.setZero();
+  dbeta.setZero();
+  for (Eigen::Index r = 0; r < dy.rows(); ++r) {
+    dgamma.array() += dy.row(r).segment(j0, w).array() * x_hat.row(r).segment(j0, w).array();
+    dbeta += dy.row(r).segment(j0, w);
+  }
+}
+
+void GroupNorm1d::backward_input(const ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& rstd,
+                                 const ConstRefRM& dy, RefRM dx) const {
+  const Eigen::Index gs = features_ / groups_;
+  const float inv_gs = 1.0f / static_cast<float>(gs);
+  const float* gp = store.values() + weight_.offset;
+  for_each_part(dy.size() >= kParallelElements, [&](int part, int parts) {
+    const auto [r_begin, r_end] = part_range(dy.rows(), part, parts);
+    for (Eigen::Index r = r_begin; r < r_end; ++r) {
+      const float* dyr = dy.data() + r * dy.outerStride();
+      const float* xhr = x_hat.data() + r * x_hat.outerStride();
+      float* dxr = dx.data() + r * dx.outerStride();
+      for (Eigen::Index g = 0; g < groups_; ++g) {
+        const Eigen::Index o = g * gs;
+#if defined(__AVX512F__)
+        if (gs % 16 == 0) {
+          // d(x_hat) = dy·γ; the projection removes its components along 1 and along x_hat.
+          __m512 s1 = _mm512_setzero_ps(), s2 = _mm512_setzero_ps();
+          for (Eigen::Index j = o; j < o + gs; j += 16) {
+            const __m512 dh = _mm512_mul_ps(_mm512_loadu_ps(dyr + j), _mm512_loadu_ps(gp + j));
+            s1 = _mm512_add_ps(s1, dh);
+            s2 = _mm512_fmadd_ps(dh, _mm512_loadu_ps(xhr + j), s2);
+          }
+          const __m512 m1 = _mm512_set1_ps(_mm512_reduce_add_ps(s1) * inv_gs);
+          const __m512 m2 = _mm512_set1_ps(_mm512_reduce_add_ps(s2) * inv_gs);
+          const __m512 rv = _mm512_set1_ps(rstd(r, g));
+          for (Eigen::Index j = o; j < o + gs; j += 16) {
+            const __m512 dh = _mm512_mul_ps(_mm512_loadu_ps(dyr + j), _mm512_loadu_ps(gp + j));
+            const __m512 xh = _mm512_loadu_ps(xhr + j);
+            _mm512_storeu_ps(dxr + j, _mm512_mul_ps(_mm512_fnmadd_ps(xh, m2, _mm512_sub_ps(dh, m1)), rv));
+          }
+          continue;
+        }
+#endif
+        float m1 = 0.0f, m2 = 0.0f;
+        for (Eigen::Index j = o; j < o + gs; ++j) {
+          const float dh = dyr[j] * gp[j];
+          m1 += dh;
+          m2 += dh * xhr[j];
+        }
+        m1 *= inv_gs;
+        m2 *= inv_gs;
+        const float rs = rstd(r, g);
+        for (Eigen::Index j = o; j < o + gs; ++j) dxr[j] = (dyr[j] * gp[j] - m1 - xhr[j] * m2) * rs;
+      }
+    }
+  });
 }
 
 namespace {

@@ -28,6 +28,10 @@ class Linear {
   void forward(const ParameterStore& store, const ConstRefRM& x, RefRM y) const;
   // Writes dW = dyᵀ·x and db = Σ dy into the store's gradients.
   void backward_params(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy) const;
+  // Part `part` of `parts` of backward_params on the calling thread (a range of dW's columns
+  // and of db); the parts together give exactly backward_params' result.
+  void backward_params_part(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy, int part,
+                            int parts) const;
   // dx = dy·W. dx may be narrower than in_features: then only the gradient of the leading
   // input columns is computed (the rest, e.g. re-injected raw inputs, is not needed).
   void backward_input(const ParameterStore& store, const ConstRefRM& dy, RefRM dx) const;
@@ -54,8 +58,15 @@ class GroupNorm1d {
 
   // x_hat (B×C) and rstd (B×groups) are kept for backward.
   void forward(const ParameterStore& store, const ConstRefRM& x, RefRM x_hat, RefRM rstd, RefRM y) const;
+  // dγ, dβ and dx; dx may alias dy.
   void backward(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& rstd,
                 const ConstRefRM& dy, RefRM dx) const;
+  // dx only (dx may alias dy): rows are independent, so a caller may split them.
+  void backward_input(const ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& rstd,
+                      const ConstRefRM& dy, RefRM dx) const;
+  // dγ and dβ of features in part `part` of `parts` (a contiguous range), summed over rows in order.
+  void backward_params_part(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& dy, int part,
+                            int parts) const;
 
   int features() const { return features_; }
   int groups() const { return groups_; }
