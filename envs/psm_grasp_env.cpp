@@ -91,8 +91,12 @@ Eigen::Vector3d random_planar_offset(Rng& rng, double lo, double hi) {
 }
 
 Eigen::Vector3d offset_in_workspace(const Eigen::Vector3d& target, Rng& rng, double lo, double hi) {
+  return offset_in_workspace(target, base_workspace(), rng, lo, hi);
+}
+
+Eigen::Vector3d offset_in_workspace(const Eigen::Vector3d& target, const Workspace& ws, Rng& rng, double lo,
+                                    double hi) {
   const Vector3d offset = random_planar_offset(rng, lo, hi);
-  const Workspace ws = base_workspace();
   Vector3d out = target + offset;
   for (int i = 0; i < 2; ++i) {
     if (out[i] < ws.low[i] || out[i] > ws.high[i]) out[i] = target[i] - offset[i];

@@ -141,6 +141,9 @@ Eigen::Vector3d random_planar_offset(Rng& rng, double lo, double hi);
 // `target` moved by such an offset, mirrored back when it would leave the EEF workspace's xy box,
 // so the arm's clipping cannot bring it back toward the original target.
 Eigen::Vector3d offset_in_workspace(const Eigen::Vector3d& target, Rng& rng, double lo, double hi);
+// The same inside an explicit workspace box (the two-arm tasks have their own per arm).
+Eigen::Vector3d offset_in_workspace(const Eigen::Vector3d& target, const Workspace& workspace, Rng& rng, double lo,
+                                    double hi);
 
 // Perturbation edits of a clean list whose waypoint `grasp` descends open to the grasp point and
 // whose waypoint grasp + 1 closes there.

@@ -59,6 +59,9 @@ const std::vector<TaskEntry>& task_registry() {
     r.push_back({"GauzeRetrieve", "PSM picks gauze off a tray floor and carries it to a goal", &make_gauze_retrieve});
     r.push_back({"NeedlePick", "PSM grasps a needle on a tray pad and lifts its apex to a goal", &make_needle_pick});
     r.push_back({"PegTransfer", "PSM lifts a block off its peg and drops it over a goal peg", &make_peg_transfer});
+    r.push_back({"NeedleRegrasp", "PSM1 hands a needle over to PSM2, which carries it to a goal", &make_needle_regrasp});
+    r.push_back({"BiPegTransfer", "PSM2 lifts a block, hands it to PSM1 above y = 0, PSM1 drops it on a goal peg",
+                 &make_bi_peg_transfer});
     r.push_back({"ECMReach", "ECM moves its camera end to a goal point (position steps)", &make_ecm_reach});
     r.push_back({"MisOrient", "ECM rolls its camera back to the natural view orientation", &make_mis_orient});
     r.push_back({"StaticTrack", "ECM centres a static cube among 18 distractors in its image", &make_static_track});

@@ -12,5 +12,7 @@ std::unique_ptr<Env> make_needle_reach();
 std::unique_ptr<Env> make_needle_pick();
 std::unique_ptr<Env> make_gauze_retrieve();
 std::unique_ptr<Env> make_peg_transfer();
+std::unique_ptr<Env> make_needle_regrasp();
+std::unique_ptr<Env> make_bi_peg_transfer();
 
 }  // namespace dspbench

@@ -1,4 +1,4 @@
-// Every method trains and evaluates on every PSM task with action- and trajectory-level noise
+// Every method trains and evaluates on every PSM and Bi-PSM task with action- and trajectory-level noise
 // (smoke profile: the path runs end to end; the numbers mean nothing at this size).
 #include <gtest/gtest.h>
 
@@ -9,13 +9,13 @@
 namespace dspbench {
 namespace {
 
-TEST(MethodsOnTasks, EveryMethodRunsOnEveryPsmTaskWithBothNoiseLevels) {
+TEST(MethodsOnTasks, EveryMethodRunsOnEveryPsmAndBiPsmTaskWithBothNoiseLevels) {
   Profile profile = load_profile("smoke");
   profile.eval_episodes = 2;
   int cells = 0;
   for (const auto& entry : task_registry()) {
     const TaskSpec& spec = task_spec(entry.name);
-    if (spec.arm != "PSM" || spec.perturbations.empty()) continue;
+    if ((spec.arm != "PSM" && spec.arm != "Bi-PSM") || spec.perturbations.empty()) continue;
     for (const std::string method : {"bc", "dp", "dsp"}) {
       for (const std::string noise : {"gaussian", "type1"}) {
         CellConfig cell;
@@ -36,7 +36,7 @@ TEST(MethodsOnTasks, EveryMethodRunsOnEveryPsmTaskWithBothNoiseLevels) {
       }
     }
   }
-  EXPECT_GE(cells, 4 * 3 * 2);
+  EXPECT_GE(cells, 6 * 3 * 2);
 }
 
 }  // namespace

@@ -1,0 +1,427 @@
+#include "envs/bipsm_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "core/rng.hpp"
+#include "envs/psm_kinematics.hpp"
+
+namespace dspbench {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Vector3d;
+
+constexpr double S = psm::kScaling;
+
+// Link 5 -> link 8 (tip): a fixed URDF joint, so any joint values give it.
+const Isometry3d& tip_in_eef() {
+  static const Isometry3d t = [] {
+    const psm::LinkPoses links = psm::urdf_link_poses(Isometry3d::Identity(), psm::Joints{}, 0.0, 0.0);
+    return Isometry3d(links.eef.inverse() * links.tip);
+  }();
+  return t;
+}
+
+// Runs one two-arm waypoint list with the §3.7 law; a waypoint is finished when both arms are
+// within tolerance (SurRoL's joint test).
+class BiWaypointOracle {
+ public:
+  BiWaypointOracle(std::vector<BiWaypoint> waypoints, const BiOracleParams& params)
+      : waypoints_(std::move(waypoints)), params_(params) {}
+
+  VecD act(const std::array<Vector3d, 2>& eef, const std::array<double, 2>& angle) {
+    VecD a = VecD::Zero(BiPsmEnv::kActDim);
+    if (next_ >= waypoints_.size()) {
+      a[4] = params_.default_jaw[0];
+      a[9] = params_.default_jaw[1];
+      return a;
+    }
+    const BiWaypoint& wp = waypoints_[next_];
+    bool done = true;
+    for (int i = 0; i < 2; ++i) {
+      const Vector3d e = wp.position[i] - eef[i];
+      Vector3d d = e / (0.01 * S);
+      const double largest = d.cwiseAbs().maxCoeff();
+      if (largest > 1.0) d /= largest;
+      a.segment<3>(5 * i) = params_.gain * d;
+      // Raw difference, not wrapped (SurRoL quirk 3).
+      const double r = std::clamp((wp.rotation[i] - angle[i]) / params_.rotation_unit, -1.0, 1.0);
+      a[5 * i + 3] = r;
+      a[5 * i + 4] = wp.jaw[i];
+      done = done && e.norm() / S < params_.tolerance && std::abs(r) < params_.rotation_tolerance;
+    }
+    if (done) ++next_;  // finished after producing this action
+    return a;
+  }
+
+ private:
+  std::vector<BiWaypoint> waypoints_;
+  BiOracleParams params_;
+  size_t next_ = 0;
+};
+
+// A variant runs its own list; a shadow clean oracle fed the same states labels deviation.
+class BiExpert : public Expert {
+ public:
+  BiExpert(const BiPsmEnv& env, bool pitch, BiWaypointOracle variant, std::optional<BiWaypointOracle> clean)
+      : env_(env), pitch_(pitch), variant_(std::move(variant)), clean_(std::move(clean)) {}
+
+  VecD act() override {
+    std::array<Vector3d, 2> eef;
+    std::array<double, 2> angle;
+    for (int i = 0; i < 2; ++i) {
+      eef[i] = env_.arm(i).eef_position();
+      const Vector3d euler = psm::euler_xyz(env_.arm(i).eef_pose().linear());
+      angle[i] = pitch_ ? euler.y() : euler.z();
+    }
+    VecD a = variant_.act(eef, angle);
+    if (clean_ && !deviating_) {
+      const VecD c = clean_->act(eef, angle);
+      if (c != a) deviating_ = true;
+    }
+    return a;
+  }
+  bool deviating() const override { return deviating_; }
+
+ private:
+  const BiPsmEnv& env_;
+  bool pitch_;
+  BiWaypointOracle variant_;
+  std::optional<BiWaypointOracle> clean_;
+  bool deviating_ = false;
+};
+
+}  // namespace
+
+Eigen::Vector3d eef_from_tip(const Eigen::Vector3d& tip_position, const Eigen::Matrix3d& tip_rotation) {
+  Isometry3d tip = Isometry3d::Identity();
+  tip.linear() = tip_rotation;
+  tip.translation() = tip_position;
+  return eef_pose_from_tip(tip).translation();
+}
+
+Eigen::Isometry3d eef_pose_from_tip(const Eigen::Isometry3d& tip_pose) { return tip_pose * tip_in_eef().inverse(); }
+
+BiPsmEnv::~BiPsmEnv() { destroy(); }
+
+void BiPsmEnv::destroy() {
+  if (constraint_) {
+    world_->world().removeConstraint(constraint_.get());
+    constraint_.reset();
+  }
+  for (auto& arm : arms_) arm.reset();
+  world_.reset();
+  object_ = nullptr;
+  proxies_ = {nullptr, nullptr};
+  holder_ = kNoHolder;
+  closing_ = {false, false};
+  stalled_ = {false, false};
+  stall_angle_ = {0.0, 0.0};
+}
+
+const PsmArm& BiPsmEnv::arm(int index) const {
+  DSP_DEMAND(index == 0 || index == 1, task_name() << ": arm index " << index << " is not 0 (PSM1) or 1 (PSM2)");
+  DSP_DEMAND(arms_[index] != nullptr, task_name() << ": no arm before reset()");
+  return *arms_[index];
+}
+
+Eigen::Isometry3d BiPsmEnv::object_pose() const {
+  DSP_DEMAND(object_ != nullptr, task_name() << ": no object before reset()");
+  return from_bt(object_->getWorldTransform());
+}
+
+StepResult BiPsmEnv::reset(uint64_t seed) {
+  destroy();
+  world_ = std::make_unique<BulletWorld>();
+  const psm::ArmSide sides[2] = {psm::ArmSide::kPsm1, psm::ArmSide::kPsm2};
+  btCollisionShape* dot = world_->own(std::make_unique<btSphereShape>(btScalar(0.001)));
+  for (int i = 0; i < 2; ++i) {
+    arms_[i] = std::make_unique<PsmArm>(*world_, sides[i], workspace(i), rotation_mode());
+    arms_[i]->reset_to_pose(start_pose(i));
+    arms_[i]->command_jaw(0.0);
+    start_yaw_[i] = psm::euler_xyz(arms_[i]->eef_pose().linear()).z();
+    // The grasp proxy: kinematic, no collision response, in no broadphase group.
+    proxies_[i] = world_->add_kinematic(dot, to_bt(arms_[i]->eef_pose()), 0.0);
+    world_->world().removeRigidBody(proxies_[i]);
+    proxies_[i]->setCollisionFlags(proxies_[i]->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
+    world_->world().addRigidBody(proxies_[i], 0, 0);
+  }
+  Rng rng = Rng(seed).child(std::string(task_name()) + "/scene");
+  object_ = build_objects(rng);
+  prepare(rng);
+  simulate(kSettleSubsteps);
+  sample_goal(rng);
+  return observe(state_is_finite());
+}
+
+void BiPsmEnv::update_proxies(bool teleport) {
+  for (int i = 0; i < 2; ++i) {
+    const btTransform pose = to_bt(arms_[i]->eef_pose());
+    proxies_[i]->getMotionState()->setWorldTransform(pose);
+    if (teleport) {
+      proxies_[i]->setWorldTransform(pose);
+      proxies_[i]->setInterpolationWorldTransform(pose);
+    }
+  }
+}
+
+bool BiPsmEnv::touches(int index, PsmArm::Link link, double slack) const {
+  const btCollisionObject* body = arms_[index]->collision_body(link);
+  btDispatcher* dispatcher = world_->world().getDispatcher();
+  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+    const bool pair = (m->getBody0() == body && m->getBody1() == object_) || (m->getBody0() == object_ && m->getBody1() == body);
+    if (!pair) continue;
+    for (int c = 0; c < m->getNumContacts(); ++c) {
+      if (m->getContactPoint(c).getDistance() <= slack) return true;
+    }
+  }
+  return false;
+}
+
+bool BiPsmEnv::jaw_touches_object(int index) const {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": jaw_touches_object() called before reset()");
+  DSP_DEMAND(index == 0 || index == 1, task_name() << ": arm index " << index << " is not 0 (PSM1) or 1 (PSM2)");
+  // The holder's links do not collide with the object (see the header): it holds it by definition.
+  if (holder_ == index) return true;
+  return touches(index, PsmArm::kJaw1, kTouchSlack) || touches(index, PsmArm::kJaw2, kTouchSlack);
+}
+
+void BiPsmEnv::jaw_stall() {
+  for (int i = 0; i < 2; ++i) {
+    // The holder's jaws no longer collide with the object and stay at their stall angle.
+    if (!closing_[i] || holder_ == i) continue;
+    const bool jaw1 = touches(i, PsmArm::kJaw1, 0.0);
+    const bool jaw2 = touches(i, PsmArm::kJaw2, 0.0);
+    if (holder_ != kNoHolder) {
+      // The other arm holds the object rigidly: a kinematic jaw cannot push it aside as it pushes a
+      // free object, so the receiver's jaws stall at their first contact (the 2 N motor stalls too)
+      // instead of closing into it.
+      if ((jaw1 || jaw2) && !stalled_[i]) stall(i);
+      continue;
+    }
+    if (jaw1 && jaw2) {
+      stall(i);
+      // Activate at once (a kinematic jaw would kick the light object away).
+      attach(i);
+    } else if (stalled_[i]) {
+      if (touches(i, PsmArm::kJaw1, kTouchSlack) || touches(i, PsmArm::kJaw2, kTouchSlack)) {
+        // Hand-over: the receiver resting on the object takes it over at the first substep after the
+        // giver let go (see the header).
+        attach(i);
+      } else {
+        stalled_[i] = false;
+        arms_[i]->command_jaw(0.0);
+      }
+    }
+  }
+}
+
+void BiPsmEnv::stall(int index) {
+  stalled_[index] = true;
+  stall_angle_[index] = arms_[index]->jaw_angle();
+  arms_[index]->command_jaw(stall_angle_[index]);
+}
+
+void BiPsmEnv::simulate(int substeps) {
+  for (int s = 0; s < substeps; ++s) {
+    for (auto& arm : arms_) arm->substep();
+    update_proxies(false);
+    world_->step();
+    jaw_stall();
+  }
+}
+
+void BiPsmEnv::settle(int substeps) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": settle() called before reset()");
+  simulate(substeps);
+}
+
+void BiPsmEnv::open_jaw(int index, double angle) {
+  if (holder_ == index) release();
+  closing_[index] = false;
+  stalled_[index] = false;
+  arms_[index]->command_jaw(angle);
+}
+
+void BiPsmEnv::close_jaw(int index) {
+  closing_[index] = true;
+  if (holder_ != index) arms_[index]->command_jaw(0.0);
+}
+
+void BiPsmEnv::attach(int index) {
+  holder_ = index;
+  if (!stalled_[index]) {
+    // Activated from contacts within the slack before the jaws stalled: hold them where they are.
+    stalled_[index] = true;
+    stall_angle_[index] = arms_[index]->jaw_angle();
+  }
+  const btTransform in_proxy = to_bt(arms_[index]->eef_pose()).inverse() * object_->getWorldTransform();
+  // A held object is alone in its simulation island and would fall asleep in the air.
+  object_->forceActivationState(DISABLE_DEACTIVATION);
+  constraint_ = std::make_unique<btFixedConstraint>(*proxies_[index], *object_, in_proxy, btTransform::getIdentity());
+  world_->world().addConstraint(constraint_.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
+  set_link_collisions(index, false);
+}
+
+void BiPsmEnv::set_link_collisions(int index, bool enabled) {
+  for (int i = 0; i < PsmArm::kNumCollisionLinks; ++i) {
+    btRigidBody* link = arms_[index]->collision_body(PsmArm::Link(i));
+    link->setIgnoreCollisionCheck(object_, !enabled);
+    object_->setIgnoreCollisionCheck(link, !enabled);
+  }
+  if (!enabled) {
+    // Stale jaw-object manifolds would still be solved; the other pairs are rebuilt next pass.
+    world_->world().getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(object_->getBroadphaseHandle(),
+                                                                                   world_->world().getDispatcher());
+  }
+}
+
+void BiPsmEnv::release() {
+  if (constraint_) {
+    world_->world().removeConstraint(constraint_.get());
+    constraint_.reset();
+    set_link_collisions(holder_, true);
+    object_->forceActivationState(ACTIVE_TAG);
+    object_->activate(true);
+  }
+  if (holder_ != kNoHolder) stalled_[holder_] = false;
+  holder_ = kNoHolder;
+}
+
+StepResult BiPsmEnv::step(const VecD& action) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": step() called before reset()");
+  DSP_DEMAND(action.size() == kActDim, task_name() << " expects an action of size " << kActDim << ", got " << action.size());
+  double a[kActDim];
+  for (int i = 0; i < kActDim; ++i) {
+    if (!std::isfinite(action[i])) return observe(false);
+    a[i] = std::clamp(action[i], -1.0, 1.0);
+  }
+  // _set_action, PSM1 then PSM2: move, then grasp activation (previous step's contacts) or release.
+  for (int i = 0; i < 2; ++i) {
+    const double* arm_action = a + 5 * i;
+    arms_[i]->apply_action(arm_action);
+    closing_[i] = arm_action[4] < 0;
+    if (closing_[i]) {
+      const bool jaw1 = touches(i, PsmArm::kJaw1, kTouchSlack);
+      const bool jaw2 = touches(i, PsmArm::kJaw2, kTouchSlack);
+      // SurRoL's activation (both jaws touch), or the hand-over of a receiver resting on the object.
+      if (holder_ == kNoHolder && ((jaw1 && jaw2) || (stalled_[i] && (jaw1 || jaw2)))) attach(i);
+      // Jaws that stalled on the object (held or not) keep pressing at that angle, as the 2 N motor
+      // does; re-closing from there each step would creep into the object.
+      const bool resting = holder_ == i || (stalled_[i] && (jaw1 || jaw2));
+      if (resting) {
+        arms_[i]->command_jaw(stall_angle_[i]);
+      } else {
+        stalled_[i] = false;
+      }
+    } else {
+      if (holder_ == i) release();
+      stalled_[i] = false;
+    }
+  }
+  update_proxies(false);
+  simulate(kSubstepsPerStep);
+  return observe(state_is_finite());
+}
+
+void BiPsmEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": set_object_pose() called before reset()");
+  release();
+  const btTransform pose = to_bt(com_pose);
+  object_->setWorldTransform(pose);
+  object_->setInterpolationWorldTransform(pose);
+  object_->getMotionState()->setWorldTransform(pose);
+  object_->setLinearVelocity(btVector3(0, 0, 0));
+  object_->setAngularVelocity(btVector3(0, 0, 0));
+  object_->activate(true);
+}
+
+double BiPsmEnv::aligned_yaw(double object_yaw, int index) const {
+  const double a = psm::wrap_angle(object_yaw);
+  const double b = psm::wrap_angle(object_yaw + psm::kPi);
+  const double start = start_yaw_[index];
+  return std::abs(psm::wrap_angle(a - start)) <= std::abs(psm::wrap_angle(b - start)) ? a : b;
+}
+
+bool BiPsmEnv::state_is_finite() const {
+  const btTransform& t = object_->getWorldTransform();
+  const btQuaternion q = t.getRotation();
+  const btVector3& p = t.getOrigin();
+  const btVector3& v = object_->getLinearVelocity();
+  const btVector3& w = object_->getAngularVelocity();
+  for (double value : {double(p.x()), double(p.y()), double(p.z()), double(q.x()), double(q.y()), double(q.z()),
+                       double(q.w()), double(v.x()), double(v.y()), double(v.z()), double(w.x()), double(w.y()),
+                       double(w.z())}) {
+    if (!std::isfinite(value)) return false;
+  }
+  for (const auto& arm : arms_) {
+    for (double value : arm->joints()) {
+      if (!std::isfinite(value)) return false;
+    }
+  }
+  return true;
+}
+
+StepResult BiPsmEnv::observe(bool finite) const {
+  StepResult r;
+  r.observation.resize(kObsDim);
+  double* o = r.observation.data();
+  arms_[0]->write_observation(o);
+  arms_[1]->write_observation(o + 7);
+  const Vector3d object = object_pose().translation();
+  for (int i = 0; i < 3; ++i) {
+    o[14 + i] = object[i];
+    o[17 + i] = object[i] - o[i];
+    o[20 + i] = object[i] - o[7 + i];
+  }
+  for (int k = 0; k < 2; ++k) {
+    const Isometry3d wp = waypoint_link_pose(k);
+    const Vector3d euler = psm::euler_xyz(wp.linear());
+    for (int i = 0; i < 3; ++i) {
+      o[23 + 6 * k + i] = wp.translation()[i];
+      o[26 + 6 * k + i] = euler[i];
+    }
+  }
+  r.desired_goal = goal_;
+  r.finite = finite && r.observation.allFinite();
+  r.success = r.finite && task_success();
+  r.reward = r.success ? 0.0 : -1.0;
+  return r;
+}
+
+std::unique_ptr<Expert> BiPsmEnv::make_expert(int perturbation, Rng& rng) {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": make_expert() called before reset()");
+  const BiOracleParams params = oracle_params();
+  const bool pitch = rotation_mode() == PsmArm::RotationMode::kPitch;
+  if (perturbation == 0) {
+    return std::make_unique<BiExpert>(*this, pitch, BiWaypointOracle(clean_waypoints(), params), std::nullopt);
+  }
+  return std::make_unique<BiExpert>(*this, pitch, BiWaypointOracle(perturbed_waypoints(perturbation, rng), params),
+                                    BiWaypointOracle(clean_waypoints(), params));
+}
+
+std::vector<double> BiPsmEnv::state_vector() const {
+  DSP_DEMAND(world_ != nullptr, task_name() << ": state_vector() called before reset()");
+  std::vector<double> out;
+  out.reserve(80);
+  for (const auto& arm : arms_) arm->append_state(out);
+  const btTransform& t = object_->getWorldTransform();
+  const btQuaternion q = t.getRotation();
+  for (const btVector3& v : {t.getOrigin(), object_->getLinearVelocity(), object_->getAngularVelocity()}) {
+    out.insert(out.end(), {double(v.x()), double(v.y()), double(v.z())});
+  }
+  out.insert(out.end(), {double(q.x()), double(q.y()), double(q.z()), double(q.w())});
+  out.insert(out.end(), goal_.data(), goal_.data() + 3);
+  out.push_back(double(holder_));
+  out.push_back(constraint_ ? 1.0 : 0.0);
+  for (int i = 0; i < 2; ++i) {
+    out.push_back(stalled_[i] ? 1.0 : 0.0);
+    out.push_back(stall_angle_[i]);
+  }
+  return out;
+}
+
+}  // namespace dspbench
