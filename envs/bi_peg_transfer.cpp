@@ -22,47 +22,6 @@ constexpr double kBlockMass = 0.01;
 constexpr double kOpen = 0.5;
 constexpr double kClose = -0.5;
 
-// The PegTransfer block (§11), built as peg_transfer.cpp builds it: six convex sector prisms of the
-// triangular prism with its hexagonal through-hole, each inset and rounded by its margin. That
-// builder is private to peg_transfer.cpp, which this task may not edit; it belongs in psm_scene.
-btCollisionShape* make_block_shape(BulletWorld& world) {
-  constexpr double kHole = 0.0048;
-  constexpr double kSide = 0.005 / 0.86602540378443864676;
-  constexpr double kCorner = 0.0097;
-  constexpr double kHalfHeight = 0.0145 / 2;
-  constexpr double kRound = 0.0015;  // world units
-  auto polar = [](double radius, double degrees) -> Eigen::Vector2d {
-    return Eigen::Vector2d(radius * std::cos(degrees * psm::kDeg), radius * std::sin(degrees * psm::kDeg)) * S;
-  };
-  auto compound = std::make_unique<btCompoundShape>(false, 6);
-  for (int k = 0; k < 6; ++k) {
-    const double a = -30.0 + 60.0 * k;
-    const double b = a + 60.0;
-    std::vector<Eigen::Vector2d> outline = {polar(kHole, a), polar(kSide, a)};
-    if (k % 2 == 0) outline.push_back(polar(kCorner, 60.0 * k));
-    outline.push_back(polar(kSide, b));
-    outline.push_back(polar(kHole, b));
-    const size_t n = outline.size();
-    auto hull = std::make_unique<btConvexHullShape>();
-    for (size_t i = 0; i < n; ++i) {
-      const Eigen::Vector2d prev = outline[(i + n - 1) % n], cur = outline[i], next = outline[(i + 1) % n];
-      auto inward = [](const Eigen::Vector2d& from, const Eigen::Vector2d& to) -> Eigen::Vector2d {
-        const Eigen::Vector2d d = (to - from).normalized();
-        return Eigen::Vector2d(-d.y(), d.x());
-      };
-      const Eigen::Vector2d n1 = inward(prev, cur), n2 = inward(cur, next);
-      const Eigen::Vector2d p = cur + kRound * (n1 + n2) / (1.0 + n1.dot(n2));
-      for (double z : {-kHalfHeight * S + kRound, kHalfHeight * S - kRound}) {
-        hull->addPoint(btVector3(btScalar(p.x()), btScalar(p.y()), btScalar(z)), false);
-      }
-    }
-    hull->recalcLocalAabb();
-    hull->setMargin(btScalar(kRound));
-    compound->addChildShape(btTransform::getIdentity(), world.own(std::move(hull)));
-  }
-  return world.own(std::move(compound));
-}
-
 }  // namespace
 
 const TaskSpec& BiPegTransferEnv::task_spec() {
@@ -125,7 +84,7 @@ btRigidBody* BiPegTransferEnv::build_objects(Rng& rng) {
   for (int half = 0; half < 2; ++half) {
     for (int i = 5; i > 0; --i) std::swap(pegs_[half * 6 + i], pegs_[half * 6 + int(rng.below(uint64_t(i + 1)))]);
   }
-  btCollisionShape* block = make_block_shape(*world_);
+  btCollisionShape* block = scene::make_peg_block_shape(*world_);
   std::vector<btRigidBody*> blocks;
   std::vector<int> spawn_pegs;
   for (int b = 0; b < kNumBlocks; ++b) {

@@ -1,6 +1,8 @@
 #include "envs/psm_scene.hpp"
 
 #include <cmath>
+#include <memory>
+#include <vector>
 
 #include "core/error.hpp"
 #include "envs/psm_kinematics.hpp"
@@ -86,5 +88,53 @@ Needle add_needle(BulletWorld& world, const Eigen::Isometry3d& base_pose) {
   needle.body->setRollingFriction(0);
   return needle;
 }
+
+// The block (§11, unscaled): equilateral triangular prism (in-radius 0.005, corners at 0, 120,
+// 240 deg rounded to radius 0.0097, height 0.0145) with a hexagonal through-hole (circum-radius
+// 0.0048, vertices at +-30, +-90, +-150 deg). Six convex prisms, one per 60-degree sector between
+// a hexagon edge and the outer boundary; corner sectors carry the rounded corner point.
+btCollisionShape* make_peg_block_shape(BulletWorld& world) {
+  constexpr double kHole = 0.0048;
+  constexpr double kSide = 0.005 / 0.86602540378443864676;  // ray at 30 deg from a side normal
+  constexpr double kCorner = 0.0097;
+  constexpr double kHalfHeight = 0.0145 / 2;
+  // Bullet's GJK/EPA misjudges penetrations of these thin (0.0042 world) walls that exceed the
+  // shapes' margins, so each prism is its outline inset by kRound with margin kRound: a hull
+  // rounded by kRound with the original outer size (the default 0.04 margin would swell it).
+  constexpr double kRound = 0.0015;  // world units
+  auto polar = [](double radius, double degrees) -> Eigen::Vector2d {
+    return Eigen::Vector2d(radius * std::cos(degrees * psm::kDeg), radius * std::sin(degrees * psm::kDeg)) * psm::kScaling;
+  };
+  auto compound = std::make_unique<btCompoundShape>(false, 6);
+  for (int k = 0; k < 6; ++k) {
+    const double a = -30.0 + 60.0 * k;
+    const double b = a + 60.0;
+    // Counter-clockwise outline.
+    std::vector<Eigen::Vector2d> outline = {polar(kHole, a), polar(kSide, a)};
+    if (k % 2 == 0) outline.push_back(polar(kCorner, 60.0 * k));
+    outline.push_back(polar(kSide, b));
+    outline.push_back(polar(kHole, b));
+    const size_t n = outline.size();
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (size_t i = 0; i < n; ++i) {
+      // Move the vertex so both adjacent edges shift inward by kRound.
+      const Eigen::Vector2d prev = outline[(i + n - 1) % n], cur = outline[i], next = outline[(i + 1) % n];
+      auto inward = [](const Eigen::Vector2d& from, const Eigen::Vector2d& to) -> Eigen::Vector2d {
+        const Eigen::Vector2d d = (to - from).normalized();
+        return Eigen::Vector2d(-d.y(), d.x());  // left normal of a counter-clockwise edge
+      };
+      const Eigen::Vector2d n1 = inward(prev, cur), n2 = inward(cur, next);
+      const Eigen::Vector2d p = cur + kRound * (n1 + n2) / (1.0 + n1.dot(n2));
+      for (double z : {-kHalfHeight * psm::kScaling + kRound, kHalfHeight * psm::kScaling - kRound}) {
+        hull->addPoint(btVector3(btScalar(p.x()), btScalar(p.y()), btScalar(z)), false);
+      }
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(btScalar(kRound));
+    compound->addChildShape(btTransform::getIdentity(), world.own(std::move(hull)));
+  }
+  return world.own(std::move(compound));
+}
+
 
 }  // namespace dspbench::scene

@@ -30,4 +30,8 @@ struct Needle {
 // Spawns the needle with its base frame at `base_pose`.
 Needle add_needle(BulletWorld& world, const Eigen::Isometry3d& base_pose);
 
+// The PegTransfer block (§11) as a compound of six convex prisms, owned by `world`; its frame
+// is the prism's centre.
+btCollisionShape* make_peg_block_shape(BulletWorld& world);
+
 }  // namespace dspbench::scene
