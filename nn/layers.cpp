@@ -147,69 +147,9 @@ void GroupNorm1d::forward(const ParameterStore& store, const ConstRefRM& x, RefR
 
 void GroupNorm1d::backward(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& rstd,
                            const ConstRefRM& dy, RefRM dx) const {
-  const Eigen::Index gs = features_ / groups_;
-  const auto gamma = store.value(weight_).row(0).array();
-  Eigen::Map<Eigen::RowVectorXf> dgamma(store.grads() + weight_.offset, features_);
-  Eigen::Map<Eigen::RowVectorXf> dbeta(store.grads() + bias_.offset, features_);
-  dgamma.setZero();
-  dbeta.setZero();
-  const float inv_gs = 1.0f / static_cast<float>(gs);
-#if defined(__AVX512F__)
-  if (gs % 16 == 0) {
-    // Per group: pass 1 accumulates dγ, dβ and the two projections of d(x_hat) = dy·γ;
-    // pass 2 rereads dy (dx may alias it: each element is read before it is written).
-    const float* gp = store.values() + weight_.offset;
-    float* dg = store.grads() + weight_.offset;
-    float* db = store.grads() + bias_.offset;
-    // Groups (not rows) are split between the compute threads: each column of dγ and dβ then
-    // sums its rows in the same order on one or two threads.
-    for_each_part(dy.size() >= kParallelElements && groups_ >= 2, [&](int part, int parts) {
-    const auto [g_begin, g_end] = part_range(groups_, part, parts);
-    for (Eigen::Index r = 0; r < dy.rows(); ++r) {
-      const float* dyr = dy.data() + r * dy.outerStride();
-      const float* xhr = x_hat.data() + r * x_hat.outerStride();
-      float* dxr = dx.data() + r * dx.outerStride();
-      for (Eigen::Index g = g_begin; g < g_end; ++g) {
-        const Eigen::Index o = g * gs;
-        __m512 s1 = _mm512_setzero_ps(), s2 = _mm512_setzero_ps();
-        for (Eigen::Index j = o; j < o + gs; j += 16) {
-          const __m512 d = _mm512_loadu_ps(dyr + j), xh = _mm512_loadu_ps(xhr + j);
-          _mm512_storeu_ps(dg + j, _mm512_fmadd_ps(d, xh, _mm512_loadu_ps(dg + j)));
-          _mm512_storeu_ps(db + j, _mm512_add_ps(_mm512_loadu_ps(db + j), d));
-          const __m512 dh = _mm512_mul_ps(d, _mm512_loadu_ps(gp + j));
-          s1 = _mm512_add_ps(s1, dh);
-          s2 = _mm512_fmadd_ps(dh, xh, s2);
-        }
-        const __m512 m1 = _mm512_set1_ps(_mm512_reduce_add_ps(s1) * inv_gs);
-        const __m512 m2 = _mm512_set1_ps(_mm512_reduce_add_ps(s2) * inv_gs);
-        const __m512 rv = _mm512_set1_ps(rstd(r, g));
-        for (Eigen::Index j = o; j < o + gs; j += 16) {
-          const __m512 dh = _mm512_mul_ps(_mm512_loadu_ps(dyr + j), _mm512_loadu_ps(gp + j));
-          const __m512 xh = _mm512_loadu_ps(xhr + j);
-          _mm512_storeu_ps(dxr + j, _mm512_mul_ps(_mm512_fnmadd_ps(xh, m2, _mm512_sub_ps(dh, m1)), rv));
-        }
-      }
-    }
-    });
-    return;
-  }
-#endif
-  for (Eigen::Index r = 0; r < dy.rows(); ++r) {
-    const auto dyr = dy.row(r).array();
-    const auto xhr = x_hat.row(r).array();
-    dgamma.array() += dyr * xhr;
-    dbeta.array() += dyr;
-    // dx here first holds d(x_hat) = dy·γ; the group-wise projection then removes the
-    // components along the mean and along x_hat (the normalisation's Jacobian).
-    dx.row(r).array() = dyr * gamma;
-    for (Eigen::Index g = 0; g < groups_; ++g) {
-      auto dseg = dx.row(r).segment(g * gs, gs).array();
-      const auto xseg = xhr.segment(g * gs, gs);
-      const float m1 = dseg.sum() * inv_gs;
-      const float m2 = (dseg * xseg).sum() * inv_gs;
-      dseg = (dseg - m1 - xseg * m2) * rstd(r, g);
-    }
-  }
+  // Parameters first: dx may alias dy.
+  backward_params_part(store, x_hat, dy, 0, 1);
+  backward_input(store, x_hat, rstd, dy, dx);
 }
 
 void GroupNorm1d::backward_params_part(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& dy,
