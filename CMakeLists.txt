@@ -9,6 +9,31 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
+# Robustness builds (scripts/setup.sh --test builds both; see README "Robustness").
+#   -DDSPBENCH_SANITIZE=ON  AddressSanitizer + UndefinedBehaviorSanitizer, every target (build-asan)
+#   -DDSPBENCH_FUZZ=ON      libFuzzer targets in fuzz/ (needs CXX=clang++; build-fuzz)
+option(DSPBENCH_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(DSPBENCH_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
+if(DSPBENCH_SANITIZE)
+  # -O2 instead of -O3: shorter builds, and GCC 12.2's -O3 -march=native miscompiles braced
+  # constants; -march=native stays (the GEMM in nn/ needs AVX-512).
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g1 -march=native -DNDEBUG")
+elseif(DSPBENCH_FUZZ)
+  # Parsers need no speed; -O1 keeps the clang build of every library short.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g1 -march=native -DNDEBUG")
+endif()
+if(DSPBENCH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(DSPBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DSPBENCH_FUZZ=ON needs clang++ (configure with CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 set(DSPBENCH_PROFILE "quick" CACHE STRING "Profile that `ctest -L paper` runs (profiles/<name>.toml)")
 
 # Every dependency comes from Debian's packages (scripts/setup.sh installs them).
@@ -88,6 +113,10 @@ target_compile_definitions(dspbench PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_
 
 add_executable(dspbench_micro benchmark/micro.cpp)
 target_link_libraries(dspbench_micro PRIVATE dspbench_warnings dspbench_harness benchmark::benchmark)
+
+if(DSPBENCH_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

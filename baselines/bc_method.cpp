@@ -1,9 +1,11 @@
 // BC: MLP regression of the (normalised) actions, trained on everything it is given.
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "baselines/bc_model.hpp"
 #include "core/batch_sampler.hpp"
+#include "core/fault.hpp"
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
@@ -53,15 +55,22 @@ class BehaviourCloning : public Method {
     auto model = std::make_unique<BcModel>(options, profile.batch_size, init_rng);
     BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
     Rng train_rng = rng.child("train");
+    const int fault_loss = fault_step("bc.loss"), fault_weights = fault_step("bc.weights");
     for (int s = 0; s < profile.bc_steps; ++s) {
       sampler.draw(train_rng);
-      const float loss = model->train_step(sampler.inputs(), sampler.actions(), train_rng);
+      float loss = model->train_step(sampler.inputs(), sampler.actions(), train_rng);
+      if (s + 1 == fault_loss) loss = std::numeric_limits<float>::quiet_NaN();
+      if (s + 1 == fault_weights) model->parameters().values()[0] = std::numeric_limits<float>::infinity();
       outcome.final_loss = loss;
       ++outcome.steps;
-      if (!std::isfinite(loss)) {
+      const bool bad_loss = !std::isfinite(loss);
+      // Weights are checked every 100 steps and at the last (non-finite weights make the next
+      // loss non-finite anyway; a full scan per step would cost ~8% of a BC step).
+      const bool check_weights = (s + 1) % 100 == 0 || s + 1 == profile.bc_steps || s + 1 == fault_weights;
+      if (bad_loss || (check_weights && !model->parameters().all_finite())) {
         outcome.diverged = true;
         outcome.diverged_at_step = s + 1;
-        outcome.divergence_cause = "non-finite loss";
+        outcome.divergence_cause = bad_loss ? "non-finite loss" : "non-finite weights";
         break;
       }
     }

@@ -1,8 +1,10 @@
 // "dp": the diffusion policy trained on everything it is given, unfiltered (the paper's
 // "Perturbed" column when Ñ > 0; plain diffusion-policy imitation on clean data otherwise).
+#include <limits>
 #include <memory>
 
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
 #include "dsp/diffusion_policy.hpp"
@@ -24,7 +26,15 @@ class DiffusionOnMix : public Method {
     dsp::record_diffusion_options(outcome, options);
     BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
     Rng train_rng = rng.child("train");
-    dsp::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome);
+    const int fault = fault_step("dp.weights");  // test hook (core/fault.hpp); -1 in real runs
+    if (fault > 0 && fault < profile.dp_steps) {
+      if (dsp::train_unfiltered(*model, sampler, fault, 0, train_rng, outcome)) {
+        model->parameters().values()[0] = std::numeric_limits<float>::quiet_NaN();
+        dsp::train_unfiltered(*model, sampler, profile.dp_steps - fault, fault, train_rng, outcome);
+      }
+    } else {
+      dsp::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome);
+    }
     return std::make_unique<dsp::DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
   }
 };

@@ -12,6 +12,7 @@
 #include "benchmark/evaluator.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
+#include "nn/compute_threads.hpp"
 
 namespace dspbench {
 
@@ -76,10 +77,13 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   return hex_digest(canonical_text(all));
 }
 
-CellRun run_cell(const CellConfig& config, const Profile& profile, int threads) {
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given) {
   config.validate();
   const auto started = std::chrono::steady_clock::now();
-  Eigen::setNbThreads(1);  // GEMMs stay single-threaded: bit-identical results for any --threads
+  Eigen::setNbThreads(1);
+  // Training and sampling use up to two of the cell's threads (nn/compute_threads.hpp); every
+  // number is bit-identical for any count.
+  const nn::ScopedComputeThreads compute_threads(threads);
 
   DemoOptions demo;
   demo.task = config.task;
@@ -89,7 +93,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads) 
   demo.perturb_share = profile.perturb_share;
   demo.seed = config.seed;
   demo.threads = threads;
-  const DemoSet demos = generate_demonstrations(demo);
+  const DemoSet demos = given ? *given : generate_demonstrations(demo);
 
   TrainOptions train_options;
   train_options.threshold = config.threshold;
@@ -109,12 +113,18 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads) 
   CellRun run;
   KeyValues& c = run.row.columns;
   c = config.identity();
-  const bool failed = outcome.diverged;
+  const bool eval_failed = !outcome.diverged && eval.non_finite_action_step > 0;
+  const bool failed = outcome.diverged || eval_failed;
+  std::string failure;
+  if (outcome.diverged)
+    failure = outcome.divergence_cause + " at training step " + std::to_string(outcome.diverged_at_step);
+  else if (eval_failed)
+    failure = "non-finite policy actions at evaluation step " + std::to_string(eval.non_finite_action_step);
   c.emplace_back("success_rate", fixed(failed ? 0.0 : eval.success_rate(), 4));
   c.emplace_back("status", failed ? "failed" : "ok");
-  c.emplace_back("failure", failed ? outcome.divergence_cause + " at step " + std::to_string(outcome.diverged_at_step) : "");
+  c.emplace_back("failure", failure);
   c.emplace_back("eval_episodes", std::to_string(profile.eval_episodes));
-  c.emplace_back("successes", std::to_string(eval.successes));
+  c.emplace_back("successes", std::to_string(failed ? 0 : eval.successes));
   c.emplace_back("non_finite_episodes", std::to_string(eval.non_finite_episodes));
   c.emplace_back("mean_return", fixed(eval.mean_return, 4));
   c.emplace_back("final_loss", fixed(outcome.final_loss, 6));

@@ -41,7 +41,9 @@ struct CellRun {
 
 // A pure function of (config, profile, code version), apart from the wall_seconds column.
 // A diverging run is returned as a row with status "failed" and the cause, never dropped.
-CellRun run_cell(const CellConfig& config, const Profile& profile, int threads);
+// `given` (optional): train on these demonstrations instead of generating them (`train --dataset`).
+struct DemoSet;
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given = nullptr);
 
 // Hash of everything that determines the row (config, profile, code version).
 std::string cell_key(const CellConfig& config, const Profile& profile);

@@ -61,7 +61,7 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_option("--only", a->only, "Only the cells of this artefact (e.g. baselines)");
   sub->add_option("--shard", a->shard, "Run shard I of N (1-based; cells sorted by key, dealt round robin)")
       ->capture_default_str();
-  sub->add_option("--jobs", a->jobs, "Cells run at once, one core each")->capture_default_str();
+  sub->add_option("--jobs", a->jobs, "Cells run at once (cores beyond them go to each cell's training threads)")->capture_default_str();
   sub->add_flag("--dry-run", a->dry_run, "Print the cell counts per artefact and the estimated CPU-hours; run nothing");
   sub->add_flag("--collect", a->collect,
                 "Compute nothing: merge every finished cell in --results into results.csv and write the artefacts");
@@ -78,6 +78,8 @@ Subcommand add_sweep(CLI::App& app) {
               std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
               return 0;
             }
+            make_directories(a->results);
+            demand_writable_directory(a->results);  // now, not after the first cells have run
             SweepOptions options;
             options.results_dir = a->results;
             options.jobs = a->jobs;

@@ -6,8 +6,12 @@
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "core/atomic_file.hpp"
+#include "core/dataset_file.hpp"
 #include "core/error.hpp"
+#include "core/profile.hpp"
 #include "core/provenance.hpp"
+#include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
 #include "envs/env.hpp"
 
@@ -58,22 +62,67 @@ Subcommand add_tasks(CLI::App& app) {
 
 Subcommand add_expert(CLI::App& app) {
   struct Args {
-    std::string task, perturb;
-    int episodes = 100, threads = 1;
+    std::string task, perturb, save, noise = "none", profile = "quick";
+    int episodes = 100, threads = 1, perturbed = 0;
     uint64_t seed = 1;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  auto* sub = app.add_subcommand("expert", "Roll out the scripted expert and print its success rate");
+  auto* sub = app.add_subcommand("expert", "Roll out the scripted expert and print its success rate, or --save its demonstrations to a dataset file");
   sub->add_option("--task", a->task, "Task name (see `dspbench tasks`)")->required();
   sub->add_option("--episodes", a->episodes, "Number of episodes")->capture_default_str();
   sub->add_option("--seed", a->seed, "Seed of the scene stream")->capture_default_str();
   sub->add_option("--perturb", a->perturb, "Trajectory perturbation: its number or name (default: clean expert)");
   sub->add_option("--threads", a->threads, "Episodes simulated at once")->capture_default_str();
   sub->add_flag("--json", a->json, "Print one JSON object");
+  sub->add_option("--save", a->save,
+                  "Write demonstrations to FILE instead (a versioned, checksummed dspbench dataset file for "
+                  "`train --dataset`): --episodes successful clean-expert episodes (D) and --perturbed episodes "
+                  "(D~) with --noise, as `train` would generate them with this --seed and --profile");
+  sub->add_option("--perturbed", a->perturbed, "With --save: perturbed episodes to add")->capture_default_str();
+  sub->add_option("--noise", a->noise, "With --save: gaussian, uniform, poisson, type1, type2 or type3")
+      ->capture_default_str();
+  sub->add_option("--profile", a->profile, "With --save: profile whose perturb_share is used")->capture_default_str();
   return {sub, [a] {
             DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
             const TaskSpec& spec = task_spec(a->task);
+            DSP_DEMAND(a->episodes > 0 || (!a->save.empty() && a->episodes == 0 && a->perturbed > 0),
+                       "--episodes must be positive, got " << a->episodes);
+            if (!a->save.empty()) {
+              DSP_DEMAND(a->perturb.empty(), "--perturb does not apply to --save (use --perturbed and --noise)");
+              DSP_DEMAND(a->perturbed >= 0, "--perturbed must not be negative, got " << a->perturbed);
+              if (a->perturbed > 0) {
+                bool known = false;
+                for (const auto& n : noise_names()) known = known || n == a->noise;
+                DSP_DEMAND(a->noise != "none", "--perturbed " << a->perturbed << " needs --noise");
+                DSP_DEMAND(known, unknown_name_message("noise", a->noise, noise_names()));
+              }
+              const Profile profile = load_profile(a->profile);
+              demand_writable_directory(directory_of(a->save));
+              DemoOptions demo;
+              demo.task = spec.name;
+              demo.clean_episodes = a->episodes;
+              demo.perturbed_episodes = a->perturbed;
+              demo.noise = a->perturbed > 0 ? a->noise : "none";
+              demo.perturb_share = profile.perturb_share;
+              demo.seed = a->seed;
+              demo.threads = a->threads;
+              const DemoSet demos = generate_demonstrations(demo);
+              DatasetFile file;
+              file.task = spec.name;
+              file.noise = demo.noise;
+              file.seed = a->seed;
+              file.perturb_share = profile.perturb_share;
+              file.clean_attempts = demos.clean_attempts;
+              file.perturbed_success_rate = demos.perturbed_success_rate;
+              file.clean = demos.clean;
+              file.perturbed = demos.perturbed;
+              write_dataset_file(a->save, file);
+              std::printf("%s: %d clean episodes (%d transitions, %d attempts), %d perturbed (%d transitions) -> %s\n",
+                          spec.name.c_str(), demos.clean.episodes, demos.clean.size(), demos.clean_attempts,
+                          demos.perturbed.episodes, demos.perturbed.size(), a->save.c_str());
+              return 0;
+            }
             const int number = resolve_perturbation(spec, a->perturb);
             const ExpertStats stats = evaluate_expert(a->task, a->episodes, a->seed, number, a->threads);
             std::string perturb_name = "none";

@@ -5,7 +5,10 @@
 #include "benchmark/cell.hpp"
 #include "benchmark/cli.hpp"
 #include "core/atomic_file.hpp"
+#include "core/dataset_file.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
+#include "data/demonstrations.hpp"
 #include "core/profile.hpp"
 
 namespace dspbench::cli {
@@ -13,7 +16,7 @@ namespace dspbench::cli {
 Subcommand add_train(CLI::App& app) {
   struct Args {
     CellConfig cell;
-    std::string profile = "quick", out;
+    std::string profile = "quick", out, dataset;
     int threads = 1;
   };
   auto a = std::make_shared<Args>();
@@ -30,18 +33,45 @@ Subcommand add_train(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--seed", a->cell.seed, "Seed of everything in the cell")->required();
   sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();
-  sub->add_option("--threads", a->threads, "Threads for simulation (results do not depend on it)")->capture_default_str();
+  sub->add_option("--threads", a->threads, "Threads for simulation, and up to two for training (results do not depend on it)")->capture_default_str();
   sub->add_option("--out", a->out, "Result CSV to write (atomically)")->required();
+  sub->add_option("--dataset", a->dataset,
+                  "Train on the first --clean / --perturbed episodes of this file (written by `dspbench expert "
+                  "--save`) instead of generating them; its task, noise and perturb share must match");
   return {sub, [a] {
             DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
-            const CellRun run = run_cell(a->cell, profile, a->threads);
-            write_file_atomically(a->out, to_csv({run.row}));
-            if (!run.filter_log.empty()) write_file_atomically(a->out + ".filter.csv", filter_log_csv(run.filter_log));
+            demand_writable_directory(directory_of(a->out));  // before the training, not after
+            std::unique_ptr<DemoSet> given;
+            if (!a->dataset.empty()) {
+              const DatasetFile file = read_dataset_file(a->dataset);
+              DSP_DEMAND(file.task == a->cell.task, "dataset '" << a->dataset << "' holds " << file.task
+                                                                << " demonstrations, not " << a->cell.task);
+              if (a->cell.perturbed > 0)
+                DSP_DEMAND(file.noise == a->cell.noise, "dataset '" << a->dataset << "' has " << file.noise
+                                                                    << " noise, --noise is " << a->cell.noise);
+              if (a->cell.perturbed > 0)
+                DSP_DEMAND(file.perturb_share == profile.perturb_share,
+                           "dataset '" << a->dataset << "' was written with perturb_share " << file.perturb_share
+                                       << ", profile '" << profile.name << "' has " << profile.perturb_share);
+              given = std::make_unique<DemoSet>();
+              given->clean = first_episodes(file.clean, a->cell.clean, "--clean", a->dataset);
+              given->perturbed = first_episodes(file.perturbed, a->cell.perturbed, "--perturbed", a->dataset);
+              given->clean_attempts = file.clean_attempts;
+              given->perturbed_success_rate = file.perturbed_success_rate;
+            }
+            const CellRun run = run_cell(a->cell, profile, a->threads, given.get());
+            // The filter log first, the row last: a result file implies its log.
+            if (!run.filter_log.empty())
+              file_format::write_sealed(a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
+            file_format::write_sealed(a->out, "results", to_csv({run.row}));
+            const std::string status = run.row.get("status") == "ok"
+                                           ? std::string("ok")
+                                           : run.row.get("status") + ": " + run.row.get("failure") + "; scored 0";
             std::printf("%s %s: success rate %s (%s) in %ss -> %s\n", a->cell.task.c_str(), a->cell.method.c_str(),
-                        run.row.get("success_rate").c_str(), run.row.get("status").c_str(),
-                        run.row.get("wall_seconds").c_str(), a->out.c_str());
+                        run.row.get("success_rate").c_str(), status.c_str(), run.row.get("wall_seconds").c_str(),
+                        a->out.c_str());
             return run.row.get("status") == "ok" ? 0 : 3;
           }};
 }

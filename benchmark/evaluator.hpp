@@ -13,6 +13,9 @@ struct EvalResult {
   int successes = 0;              // successful at the final step (DEX's rule)
   int non_finite_episodes = 0;    // physics turned non-finite: counted as failures
   double mean_return = 0;
+  // The policy returned NaN/Inf actions at this time step (1-based): evaluation stopped there and
+  // the cell is a failed run (scored 0). -1 when every action was finite.
+  int non_finite_action_step = -1;
   double success_rate() const { return episodes ? double(successes) / episodes : 0.0; }
 };
 

@@ -12,12 +12,15 @@
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "data/action_noise.hpp"
 #include "envs/env.hpp"
 
 namespace dspbench {
 
 namespace {
+
+constexpr double kMaxCellsPerBlock = 20000;  // the paper's grid has a few hundred in all
 
 std::string where(const std::string& source, const toml::node& node) {
   std::ostringstream out;
@@ -197,6 +200,12 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       const std::string label = (*block)["label"].value_or(std::string());
       const std::string paper = (*block)["paper"].value_or(std::string());
       const bool filter_clean = (*block)["filter_clean"].value_or(true);
+      // A block expands to the product of its lists; a runaway one is a typo, not a plan.
+      const double expanded = double(tasks.size()) * mixes.size() * noises.size() * methods.size() *
+                              thresholds.size() * modes.size();
+      DSP_DEMAND(expanded <= kMaxCellsPerBlock, at << ": this cell block expands to " << expanded
+                                                   << " cells (tasks x mixes x noise x methods x threshold x mode); "
+                                                   << "more than " << kMaxCellsPerBlock << " is surely a mistake");
       for (const auto& task : tasks)
         for (const auto& [clean, perturbed] : mixes)
           for (const auto& noise : noises)
@@ -250,7 +259,7 @@ Grid load_grid(const std::string& name_or_path) {
       if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
     DSP_DEMAND(false, unknown_name_message("grid", name_or_path, names));
   }
-  return parse_grid(read_file(path), path);
+  return parse_grid(file_format::read_input(path), path);
 }
 
 std::vector<PlannedCell> plan_cells(const Grid& grid, const Profile& profile, const std::string& only) {
@@ -317,10 +326,10 @@ std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int 
 // 200 vs 1200 BC steps (and 100 vs 600 DP steps) for the per-step slopes. At the paper's network
 // (hidden 512, emb 128) and batch 256; a step scales with batch × hidden² relative to that.
 namespace cost {
-constexpr double kDiffusionStep = 0.011;  // s per stage-1 / DP step (micro 9.2 ms; train slope 10.7 ms)
-constexpr double kStage2Step = 0.036;     // s per DSP stage-2 step (scores the batch with 5-step sampling)
+constexpr double kDiffusionStep = 0.0092;  // s per stage-1 / DP step, one core of two busy (micro, side by side)
+constexpr double kStage2Step = 0.0185;     // s per DSP stage-2 step (5-step sampling of the batch + kept-row update)
 constexpr double kBcStep = 0.0062;        // s per BC step (train slope)
-constexpr double kSamplePass = 0.017;     // s per 5-step sampling pass on 256 samples
+constexpr double kSamplePass = 0.0112;     // s per 5-step sampling pass on 256 samples
 constexpr double kCellOverhead = 0.3;     // s per cell: process, normalisation, file writes
 // s per env step (physics + expert), BM_EnvStep CPU time; tasks not measured yet get 0.5 ms.
 double env_step(const std::string& task) {

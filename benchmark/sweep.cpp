@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <thread>
 #include <set>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/parallel.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
@@ -22,7 +24,6 @@
 namespace dspbench {
 
 namespace {
-constexpr const char* kDonePrefix = "# done ";
 
 std::string cell_label(const CellConfig& c) {
   std::string label;
@@ -86,10 +87,7 @@ std::string fixed4(double x) {
 }
 }  // namespace
 
-std::string cell_file_text(const ResultRow& row) {
-  const std::string body = to_csv({row});
-  return body + kDonePrefix + hex_digest(body) + "\n";
-}
+std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }
 
 bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row) {
   if (!file_exists(path)) return false;
@@ -99,15 +97,24 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   } catch (const Error&) {
     return false;
   }
-  const size_t first = text.find('\n');
+  std::string body;
+  try {
+    int version = 0;
+    body = file_format::unseal(text, path, "cell", &version);
+  } catch (const Error&) {
+    // Partial, corrupt or foreign: recomputed. A newer format is not ours to overwrite.
+    const std::string first = text.substr(0, text.find('\n'));
+    if (first.rfind("# dspbench cell v", 0) == 0 && first.size() > 17 &&
+        std::atoi(first.c_str() + 17) > file_format::current_version("cell"))
+      throw;
+    return false;
+  }
+  const size_t first = body.find('\n');
   if (first == std::string::npos) return false;
-  const size_t second = text.find('\n', first + 1);
-  if (second == std::string::npos) return false;
-  const std::string body = text.substr(0, second + 1);
-  const std::string marker = text.substr(second + 1);
-  if (marker != std::string(kDonePrefix) + hex_digest(body) + "\n") return false;  // partial, corrupt or trailing bytes
-  header = text.substr(0, first);
-  row = text.substr(first + 1, second - first - 1);
+  const size_t second = body.find('\n', first + 1);
+  if (second == std::string::npos || second + 1 != body.size()) return false;  // one header, one row
+  header = body.substr(0, first);
+  row = body.substr(first + 1, second - first - 1);
   if (row.empty()) return false;
   return column_of(header, row, "config_hash") == key;
 }
@@ -127,7 +134,7 @@ int write_results_csv(const std::string& results_dir, const std::vector<std::str
     text += row + "\n";
     ++rows;
   }
-  if (rows) write_file_atomically(results_dir + "/results.csv", header + "\n" + text);
+  if (rows) file_format::write_sealed(results_dir + "/results.csv", "results", header + "\n" + text);
   return rows;
 }
 
@@ -184,6 +191,10 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
                  duration(elapsed).c_str(), eta.c_str(), what, label.c_str());
     std::fflush(stderr);
   };
+  // Cores left over by --jobs go to the cells (results do not depend on it): two cells side by
+  // side on one core each were measured slightly faster than one cell on two (README, Speed).
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cell_threads = std::max(1, cores / std::max(1, options.jobs));
   parallel_for(static_cast<int>(todo.size()), options.jobs, [&](int k) {
     const PlannedCell& cell = cells[todo[k]];
     const std::string label = cell_label(cell.config);
@@ -195,11 +206,11 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     try {
       DSP_DEMAND(fail_match.empty() || label.find(fail_match) == std::string::npos,
                  "injected failure (DSPBENCH_SWEEP_FAIL)");
-      CellRun run = run_cell(cell.config, profile, 1);
+      CellRun run = run_cell(cell.config, profile, cell_threads);
       DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
       // The filter log first, the row (with its done marker) last: a finished row implies its log.
       if (!run.filter_log.empty())
-        write_file_atomically(cell_dir + "/" + cell.key + ".filter.csv", filter_log_csv(run.filter_log));
+        file_format::write_sealed(cell_dir + "/" + cell.key + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
       write_file_atomically(cell_dir + "/" + cell.key + ".csv", cell_file_text(run.row));
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
@@ -295,14 +306,17 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   // Per (setting, label): the tasks' score columns, for an aggregate row over tasks.
   std::map<std::pair<std::string, std::string>, std::vector<std::vector<double>>> groups;
   std::map<std::pair<std::string, std::string>, std::set<std::string>> group_keys;
+  std::map<std::pair<std::string, std::string>, std::vector<std::vector<uint8_t>>> group_failures;
   std::vector<std::pair<std::string, std::string>> group_order;
   for (const auto& cell : artefact.cells) {
     const CellConfig& c = cell.config;
     std::vector<double> scores;
+    std::vector<uint8_t> failures;
     int failed = 0;
     for (const auto& r : results)
       if (matches(r, c)) {
-        scores.push_back(r.success_rate);
+        scores.push_back(r.success_rate);  // 0 for a failed run (read_results): counted, never dropped
+        failures.push_back(r.status != "ok");
         failed += r.status != "ok";
       }
     std::string status = cell.skip_reason.empty() ? (scores.empty() ? "missing" : "ok") : "skipped: " + cell.skip_reason;
@@ -327,8 +341,12 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
         << csv_escape(cell.paper_key) << "\n";
     const auto group = std::make_pair(setting_of(c), cell.label);
     if (!groups.count(group)) group_order.push_back(group);
-    if (!scores.empty()) groups[group].push_back(scores);
-    else groups[group];
+    if (!scores.empty()) {
+      groups[group].push_back(scores);
+      group_failures[group].push_back(failures);
+    } else {
+      groups[group];
+    }
     group_keys[group].insert(replace_task(cell.paper_key, c.task));
   }
   // Aggregate over tasks (rectangular: the same number of runs on every task with results).
@@ -338,6 +356,9 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
     size_t runs = columns.front().size();
     for (const auto& col : columns) runs = std::min(runs, col.size());
     for (auto& col : columns) col.resize(runs);
+    int group_failed = 0;
+    for (const auto& col : group_failures[group])
+      for (size_t i = 0; i < runs && i < col.size(); ++i) group_failed += col[i];
     const auto matrix = report::ScoreMatrix::from_task_columns(columns);
     Rng agg_rng = rng.child("aggregate " + group.first + " " + group.second);
     const auto ci = report::bootstrap_ci(matrix, [](const report::ScoreMatrix& m) { return report::iqm(m); }, agg_rng,
@@ -350,13 +371,13 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
       else key.clear();
     }
     out << artefact.name << ",\"" << group.first << "\"," << csv_escape(group.second) << ",Aggregate,,,,,,ok,"
-        << runs * columns.size() << ",," << fixed4(ci.point) << "," << fixed4(ci.low) << "," << fixed4(ci.high) << ","
+        << runs * columns.size() << "," << group_failed << "," << fixed4(ci.point) << "," << fixed4(ci.low) << "," << fixed4(ci.high) << ","
         << paper << "," << csv_escape(key) << "\n";
   }
   const std::string dir = results_dir + "/artefacts";
   make_directories(dir);
   std::vector<std::string> written = {dir + "/" + artefact.name + ".csv"};
-  write_file_atomically(written.back(), out.str());
+  file_format::write_sealed(written.back(), "artefact", out.str());
 
   // A figure's data: the filter log of every finished DSP cell × seed, long format.
   if (artefact.kind == "figure") {
@@ -370,7 +391,7 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
         c.seed = seed;
         const std::string path = results_dir + "/cells/" + cell_key(c, profile) + ".filter.csv";
         if (!file_exists(path)) continue;
-        std::istringstream in(read_file(path));
+        std::istringstream in(file_format::read_sealed(path, "filter_log"));
         std::string line;
         std::getline(in, line);  // header
         while (std::getline(in, line))
@@ -378,7 +399,7 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
       }
     }
     written.push_back(dir + "/" + artefact.name + ".data.csv");
-    write_file_atomically(written.back(), data.str());
+    file_format::write_sealed(written.back(), "artefact", data.str());
   }
   return written;
 }
@@ -396,8 +417,8 @@ std::vector<std::string> write_tables(const std::string& results_dir, const std:
   std::vector<std::string> written;
   for (const auto& spec : {report::needle_reach_table()}) {
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/derive_seed(0, spec.name));
-    write_file_atomically(table_dir + "/" + spec.name + ".csv", report::table_csv(cells));
-    write_file_atomically(table_dir + "/" + spec.name + ".tex", report::table_latex(spec, cells, profile_name));
+    file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", report::table_csv(cells));
+    file_format::write_sealed(table_dir + "/" + spec.name + ".tex", "table", report::table_latex(spec, cells, profile_name));
     written.push_back(table_dir + "/" + spec.name + ".csv");
     written.push_back(table_dir + "/" + spec.name + ".tex");
   }

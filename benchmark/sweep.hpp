@@ -1,5 +1,5 @@
 // The harness: the cells of a grid, each cell × seed cached under a key of its full config and
-// the code version (results_dir/cells/<key>.csv, written atomically, done marker last).
+// the code version (results_dir/cells/<key>.csv, written atomically, checksummed).
 #pragma once
 
 #include <string>
@@ -26,8 +26,9 @@ struct SweepSummary {
   int results_rows = 0;                 // rows written to results.csv
 };
 
-// A cell file is header, one row and "# done <digest of the two lines>". Returns false for a
-// missing, partial or corrupt file, or one whose config_hash is not `key`.
+// A cell file is a dspbench "cell" file (core/file_format.hpp): the header line with the checksum,
+// then the CSV header and one row. Returns false for a missing, partial or corrupt file, or one
+// whose config_hash is not `key` (the sweep recomputes it); throws for a newer format version.
 bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row);
 std::string cell_file_text(const ResultRow& row);
 

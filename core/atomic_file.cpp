@@ -58,6 +58,8 @@ void write_file_atomically(const std::string& path, const std::string& content) 
 }
 
 std::string read_file(const std::string& path) {
+  std::error_code ec;
+  DSP_DEMAND(!std::filesystem::is_directory(path, ec), "cannot read '" << path << "': it is a directory");
   std::ifstream in(path, std::ios::binary);
   DSP_DEMAND(in.good(), "cannot read '" << path << "': " << (file_exists(path) ? "unreadable" : "no such file"));
   std::ostringstream buffer;
@@ -74,6 +76,28 @@ void make_directories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   DSP_DEMAND(!ec && std::filesystem::is_directory(path), "cannot create directory '" << path << "': " << ec.message());
+}
+
+std::string directory_of(const std::string& path) {
+  const std::filesystem::path p(path);
+  return p.has_parent_path() ? p.parent_path().string() : std::string(".");
+}
+
+void demand_writable_directory(const std::string& dir) {
+  std::error_code ec;
+  DSP_DEMAND(std::filesystem::exists(dir, ec), "cannot write into '" << dir << "': no such directory");
+  DSP_DEMAND(std::filesystem::is_directory(dir, ec), "cannot write into '" << dir << "': not a directory");
+  char host[64] = {0};
+  ::gethostname(host, sizeof(host) - 1);
+  const std::string probe = dir + "/.dspbench_probe." + host + "." + std::to_string(::getpid());
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  DSP_DEMAND(fd >= 0, "cannot write into '" << dir << "': " << std::strerror(errno));
+  // One byte really written and synced: a full disk fails here, not after hours of training.
+  const bool ok = ::write(fd, "x", 1) == 1 && ::fsync(fd) == 0;
+  const int saved = errno;
+  ::close(fd);
+  ::unlink(probe.c_str());
+  DSP_DEMAND(ok, "cannot write into '" << dir << "': " << std::strerror(saved));
 }
 
 }  // namespace dspbench

@@ -13,5 +13,10 @@ std::string read_file(const std::string& path);
 bool file_exists(const std::string& path);
 // Creates a directory and its parents; throws Error naming it when that fails.
 void make_directories(const std::string& path);
+// Fails early, naming `dir`, when a file cannot be created in it (missing, not a directory,
+// read-only, no space): creates and removes a probe file.
+void demand_writable_directory(const std::string& dir);
+// The directory a file path is in ("." for a bare name).
+std::string directory_of(const std::string& path);
 
 }  // namespace dspbench

@@ -11,6 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 
 namespace dspbench {
 
@@ -124,7 +125,8 @@ Profile load_profile(const std::string& name_or_path) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
   const std::string path = is_path ? name_or_path : profiles_directory() + "/" + name_or_path + ".toml";
   if (!is_path && !file_exists(path)) DSP_DEMAND(false, unknown_name_message("profile", name_or_path, profile_names()));
-  return parse_profile(read_file(path), path);
+  DSP_DEMAND(file_exists(path), "cannot read profile '" << path << "': no such file");
+  return parse_profile(file_format::read_input(path), path);
 }
 
 }  // namespace dspbench

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
 #include "dsp/diffusion_policy.hpp"
@@ -107,6 +108,13 @@ class DiffusionStabilizer : public Method {
       // One pass of the frozen stage-1 policy over the scored set; stage 2 trains on what it kept.
       MatRM predicted;
       model->sample(data.inputs, predicted, score_rng, /*use_ema=*/true);
+      if (fault_step("dsp.actions") == 1) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
+      if (!predicted.allFinite()) {  // the frozen stage-1 policy samples NaN/Inf: nothing to filter with
+        outcome.diverged = true;
+        outcome.diverged_at_step = profile.dsp_stage1_steps;
+        outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
+        return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
+      }
       action_errors(predicted, data.actions, errors);
       std::vector<uint8_t> scored(mix.size(), 1);
       if (!filter.filter_clean)
@@ -151,9 +159,17 @@ class DiffusionStabilizer : public Method {
     std::vector<float> weights(profile.batch_size);
     std::vector<double> scored_errors;
     FilterWindow window;
+    const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
     for (int s = 0; s < profile.dsp_stage2_steps; ++s) {
       mix_sampler.draw(train_rng);
       model->sample(mix_sampler.inputs(), predicted, score_rng, /*use_ema=*/true);
+      if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
+      if (!predicted.allFinite()) {  // the scoring policy diverged: its errors (and γ) mean nothing
+        outcome.diverged = true;
+        outcome.diverged_at_step = profile.dsp_stage1_steps + s + 1;
+        outcome.divergence_cause = "non-finite sampled actions in stage-2 scoring";
+        break;
+      }
       action_errors(predicted, mix_sampler.actions(), errors);
       // γ comes from the whole mixed batch (as the paper filters it); with filter_clean off,
       // samples from D are never dropped.

@@ -1,5 +1,7 @@
 #include "report/page.hpp"
 
+// Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
+#define CSV_IO_NO_THREAD
 #include <libfccp/csv.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/rng.hpp"
 #include "report/stats.hpp"
 
@@ -116,8 +119,9 @@ FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<Resu
     const std::string path = cells_dir + "/" + r.config_hash + ".filter.csv";
     if (!file_exists(path)) continue;
     std::vector<FilterPoint> log;
+    const std::string body = file_format::read_sealed(path, "filter_log");
     try {
-      io::CSVReader<3, io::trim_chars<' '>> in(path);
+      io::CSVReader<3, io::trim_chars<' '>> in(path.c_str(), body.data(), body.data() + body.size());
       in.read_header(io::ignore_extra_column, "step", "recall", "accuracy");
       std::string step, recall, accuracy;
       while (in.read_row(step, recall, accuracy)) {
@@ -129,7 +133,7 @@ FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<Resu
       }
     } catch (const io::error::base& e) {
       DSP_DEMAND(false, "cannot read filter log '" << path << "': " << e.what());
-    } catch (const std::invalid_argument&) {
+    } catch (const std::logic_error&) {  // std::stod: not a number, or out of range
       DSP_DEMAND(false, "cannot read filter log '" << path << "': a value is not a number");
     }
     out[r.config_hash] = std::move(log);
@@ -372,7 +376,7 @@ bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::
   std::string script = "set encoding utf8\n";
   script += "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset output '" + name + ".png'\n" + body;
   script += "set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'\nset output '" + name + ".pdf'\nreplot\nunset output\n";
-  write_file_atomically(dir + "/" + name + ".gp", script);
+  file_format::write_sealed(dir + "/" + name + ".gp", "report", script);
   const std::string cmd = "cd '" + dir + "' && " + gnuplot + " " + name + ".gp > " + name + ".log 2>&1";
   if (std::system(cmd.c_str()) != 0 || !file_exists(dir + "/" + name + ".png")) {
     notes.push_back("gnuplot failed on " + dir + "/" + name + ".gp (see " + name + ".log)");
@@ -408,7 +412,10 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   if (profile.empty()) {
     // the profile name is in the result rows (column profile) when the harness wrote them
     try {
-      io::CSVReader<1, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(results_dir + "/results.csv");
+      const std::string path = results_dir + "/results.csv";
+      const std::string body = file_format::read_sealed(path, "results");
+      io::CSVReader<1, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
+                                                                                 body.data() + body.size());
       in.read_header(io::ignore_extra_column | io::ignore_missing_column, "profile");
       std::string name;
       if (in.has_column("profile") && in.read_row(name)) profile = name;
@@ -430,8 +437,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     const auto cells = aggregate_table(spec, results, reported, derive_seed(options.seed, spec.name), options.reps);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
-    write_file_atomically(table_dir + "/" + spec.name + ".csv", table_csv(cells));
-    write_file_atomically(table_dir + "/" + spec.name + ".tex", table_latex(spec, cells, context));
+    file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", table_csv(cells));
+    file_format::write_sealed(table_dir + "/" + spec.name + ".tex", "table", table_latex(spec, cells, context));
     rep.files.push_back(table_dir + "/" + spec.name + ".csv");
     rep.files.push_back(table_dir + "/" + spec.name + ".tex");
     tables_html << "<section class=\"table\"><h3>" << html_escape(spec.name) << "</h3><p class=\"files\"><a href=\"tables/"
@@ -497,7 +504,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
         continue;
       }
       const std::string name = "filter_" + task;
-      write_file_atomically(fig_dir + "/" + name + ".dat", dat.str());
+      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
       const std::string body = "set title '" + gp_quote(task) + ": filter recall and accuracy along stage 2, (25,25), online'\n"
                                "set xlabel 'stage-2 step'\nset ylabel 'fraction'\nset yrange [0:1.05]\nset key bottom right\n"
                                "set grid\nset datafile missing 'NaN'\n" + plot + "\n";
@@ -539,7 +546,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
         continue;
       }
       const std::string name = "thresholds_" + task;
-      write_file_atomically(fig_dir + "/" + name + ".dat", dat.str());
+      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
       const std::string body = "set title '" + task + ": six thresholds, (25,25), online'\nset ylabel 'success rate (IQM, 95% CI)'\n"
                                "set yrange [0:1.05]\nset style data histogram\nset style histogram errorbars gap 2 lw 1\n"
                                "set style fill solid 0.6 border -1\nset key top right\nset grid ytics\n"
@@ -584,7 +591,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
       if (!found) {
         figure_gaps.push_back("demo_counts: no BC or DSP runs on clean data only");
       } else {
-        write_file_atomically(fig_dir + "/demo_counts.dat", dat.str());
+        file_format::write_sealed(fig_dir + "/demo_counts.dat", "report", dat.str());
         const std::string body = "set title 'Success against the number of clean episodes'\nset xlabel 'clean episodes'\n"
                                  "set ylabel 'success rate (IQM over runs x tasks, 95% CI)'\nset yrange [0:1.05]\nset xrange [0:110]\n"
                                  "set key bottom right\nset grid\nset datafile missing 'NaN'\n"
@@ -618,7 +625,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
         ++block;
       }
       if (block) {
-        write_file_atomically(fig_dir + "/profiles.dat", dat.str());
+        file_format::write_sealed(fig_dir + "/profiles.dat", "report", dat.str());
         const std::string body = "set title 'Performance profiles (all runs of each method)'\nset xlabel 'success rate {/Symbol t}'\n"
                                  "set ylabel 'fraction of runs with score > {/Symbol t}'\nset yrange [0:1.05]\nset key top right\nset grid\n" +
                                  plot + "\n";
@@ -638,7 +645,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   for (const auto& c : claims) md << "| " << c.claim << " | " << c.verdict << " | " << c.evidence << " |\n";
   md << "\n# The paper's internal inconsistencies\n\n";
   for (const auto& s : inconsistencies) md << "- " << s << "\n";
-  write_file_atomically(out_dir + "/claims.md", md.str());
+  file_format::write_sealed(out_dir + "/claims.md", "report", md.str());
   rep.files.push_back(out_dir + "/claims.md");
 
   // ---- page
@@ -723,7 +730,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
        "document.getElementById('render-check').textContent='rendered: images '+ok+'/'+im.length+', tables '+rows+'/'+t;});</script>\n";
   h << "</body></html>\n";
   rep.page = out_dir + "/report.html";
-  write_file_atomically(rep.page, h.str());
+  file_format::write_sealed(rep.page, "report", h.str());
   rep.files.push_back(rep.page);
   return rep;
 }

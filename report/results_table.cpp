@@ -1,5 +1,7 @@
 #include "report/results_table.hpp"
 
+// Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
+#define CSV_IO_NO_THREAD
 #include <libfccp/csv.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/rng.hpp"
 #include "report/stats.hpp"
 
@@ -64,9 +67,15 @@ void push_unique(std::vector<T>& v, const T& x) {
 
 std::vector<ResultRecord> read_results(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read results '" << path << "': no such file");
+  const std::string body = file_format::read_sealed(path, "results");
+  return parse_results(body, path, 1);
+}
+
+std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines) {
   std::vector<ResultRecord> out;
   try {
-    io::CSVReader<12, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path);
+    io::CSVReader<12, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
+                                                                               body.data() + body.size());
     in.read_header(io::ignore_extra_column | io::ignore_missing_column, "task", "method", "clean", "perturbed", "noise",
                    "threshold", "mode", "seed", "success_rate", "status", "eval_episodes", "config_hash");
     for (const char* required :
@@ -79,7 +88,8 @@ std::vector<ResultRecord> read_results(const std::string& path) {
       r.seed = std::stoull(seed);
       r.eval_episodes = episodes.empty() ? 0 : std::stoi(episodes);
       DSP_DEMAND(std::isfinite(r.success_rate) && r.success_rate >= 0 && r.success_rate <= 1,
-                 path << ":" << in.get_file_line() << ": success_rate " << r.success_rate << " is not in [0, 1]");
+                 path << ":" << in.get_file_line() + header_lines << ": success_rate " << r.success_rate
+                      << " is not in [0, 1]");
       if (r.status != "ok") r.success_rate = 0.0;  // failed runs count as 0, never dropped
       out.push_back(r);
       episodes.clear();
@@ -87,8 +97,8 @@ std::vector<ResultRecord> read_results(const std::string& path) {
     }
   } catch (const io::error::base& e) {
     DSP_DEMAND(false, "cannot read results '" << path << "': " << e.what());
-  } catch (const std::invalid_argument&) {
-    DSP_DEMAND(false, "cannot read results '" << path << "': a seed is not an integer");
+  } catch (const std::logic_error&) {  // std::stoull/stoi: not a number, or out of range
+    DSP_DEMAND(false, "cannot read results '" << path << "': a seed or eval_episodes is not an integer");
   }
   return out;
 }
@@ -99,9 +109,11 @@ std::string reported_key(const std::string& table, const std::string& row, const
 
 std::map<std::string, PaperValue> read_reported(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read the paper's numbers '" << path << "': no such file");
+  const std::string body = file_format::read_input(path);
   std::map<std::string, PaperValue> out;
   try {
-    io::CSVReader<5, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path);
+    io::CSVReader<5, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
+                                                                              body.data() + body.size());
     in.read_header(io::ignore_no_column, "table", "row", "column", "value", "ci");
     std::string table, row, column, value, ci;
     while (in.read_row(table, row, column, value, ci)) out[reported_key(table, row, column)] = {value, ci};
@@ -141,13 +153,20 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
     // seed → score per task; an aggregate uses the seeds every task with runs has in common.
     std::vector<std::string> names;
     std::vector<std::map<uint64_t, double>> per_task;
+    std::vector<std::set<uint64_t>> failed_per_task;
     for (const auto& task : tasks) {
       std::map<uint64_t, double> by_seed;
+      std::set<uint64_t> failed;
       for (const auto& r : results)
-        if (cell_matches(cell, r, task)) by_seed[r.seed] = r.success_rate;
+        if (cell_matches(cell, r, task)) {
+          by_seed[r.seed] = r.success_rate;  // 0 for a failed run (read_results)
+          if (r.status != "ok") failed.insert(r.seed);
+          else failed.erase(r.seed);
+        }
       if (!by_seed.empty()) {
         names.push_back(task);
         per_task.push_back(std::move(by_seed));
+        failed_per_task.push_back(std::move(failed));
       }
     }
     std::vector<uint64_t> common;
@@ -165,6 +184,8 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
         columns.push_back(std::move(column));
       }
       a.runs = static_cast<int>(common.size());
+      for (const auto& f : failed_per_task)
+        for (uint64_t seed : common) a.failed += static_cast<int>(f.count(seed));
       a.n_tasks = static_cast<int>(columns.size());
       const ScoreMatrix matrix = ScoreMatrix::from_task_columns(columns, names);
       Rng cell_rng = rng.child(cell.setting + "/" + cell.method_label);
@@ -188,7 +209,8 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
 
 std::string table_csv(const std::vector<AggregatedCell>& cells) {
   std::ostringstream out;
-  out << "setting,method,task,iqm,ci_low,ci_high,n_runs,paper,paper_ci,difference,paper_note,n_tasks,tasks_expected\n";
+  out << "setting,method,task,iqm,ci_low,ci_high,n_runs,paper,paper_ci,difference,paper_note,n_tasks,tasks_expected,"
+         "n_failed\n";
   for (const auto& a : cells) {
     const std::string task = a.cell.tasks.empty() ? a.cell.task : "aggregate";
     const std::string& m = a.cell.method_label;
@@ -199,7 +221,7 @@ std::string table_csv(const std::vector<AggregatedCell>& cells) {
     out << "," << a.runs << ",";
     if (a.has_paper) out << a.paper << "," << a.paper_ci << "," << (a.runs ? std::to_string(a.iqm - a.paper) : "");
     else out << ",,";
-    out << ",\"" << a.cell.paper_note << "\"," << a.n_tasks << "," << a.tasks_expected << "\n";
+    out << ",\"" << a.cell.paper_note << "\"," << a.n_tasks << "," << a.tasks_expected << "," << a.failed << "\n";
   }
   return out.str();
 }
@@ -253,7 +275,8 @@ std::string caption_protocol(const TableContext& c) {
   out << "; " << (c.eval_episodes ? std::to_string(c.eval_episodes) : std::string("unknown"))
       << " evaluation episodes per run. Ours: IQM over runs (and tasks, for aggregates) with a 95\\% stratified-bootstrap "
          "percentile interval in brackets (rliable; no $\\pm$ is computed). The paper's value and its printed $\\pm$ "
-         "(the paper does not say what it is) in parentheses, then $\\Delta$ = ours $-$ paper. -- = no runs.";
+         "(the paper does not say what it is) in parentheses, then $\\Delta$ = ours $-$ paper. -- = no runs. "
+         "A failed (diverged) run counts as a score of 0; it is never dropped.";
   return out.str();
 }
 
@@ -267,7 +290,13 @@ std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>
   const Layout l = layout_of(spec, cells);
   std::ostringstream out;
   out << "% generated by dspbench; profile " << context.profile << "\n";
-  out << "\\begin{table}[t]\n\\centering\n\\caption{" << spec.caption << " " << caption_protocol(context) << "}\n";
+  int failed = 0;
+  for (const auto& a : cells) failed += a.failed;
+  out << "\\begin{table}[t]\n\\centering\n\\caption{" << spec.caption << " " << caption_protocol(context)
+      << (failed ? " \\textbf{" + std::to_string(failed) + " failed run" + (failed > 1 ? "s" : "") +
+                       " counted as 0 here.}"
+                 : std::string())
+      << "}\n";
   out << "\\begin{tabular}{" << (l.has_category ? "ll" : "l") << std::string(l.columns.size(), 'c') << "}\n\\toprule\n";
   out << (l.has_category ? "Category & Setting" : "Setting");
   for (const auto& m : l.columns) out << " & " << latex_escape(m);

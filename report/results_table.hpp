@@ -21,6 +21,9 @@ struct ResultRecord {
 
 // Reads a results CSV written by the suite; errors name the file and the line.
 std::vector<ResultRecord> read_results(const std::string& path);
+// The CSV text of a results file without its dspbench header line (`header_lines` is added to
+// line numbers in messages); what read_results parses after checking the header.
+std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines = 0);
 
 struct PaperValue {
   std::string value;  // as printed ("--" for an empty cell)
@@ -65,6 +68,7 @@ TableContext context_from_results(const std::string& profile, const std::vector<
 struct AggregatedCell {
   TableCell cell;
   int runs = 0;                      // runs per task (common seeds) behind the value
+  int failed = 0;                    // of those runs (over tasks): failed (diverged) ones, counted as 0
   int n_tasks = 0, tasks_expected = 1;  // aggregates: tasks with runs / tasks asked for
   double iqm = 0, ci_low = 0, ci_high = 0;
   bool has_paper = false;

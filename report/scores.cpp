@@ -1,5 +1,7 @@
 #include "report/scores.hpp"
 
+// Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
+#define CSV_IO_NO_THREAD
 #include <libfccp/csv.h>
 
 #include <algorithm>
@@ -10,6 +12,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/rng.hpp"
 
 namespace dspbench::report {
@@ -38,9 +41,14 @@ bool parse_seed(const std::string& text, uint64_t& out) {
 
 std::map<std::string, MethodScores> read_scores(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read scores '" << path << "': no such file");
-  const std::string text = read_file(path);
-  DSP_DEMAND(text.find_first_not_of(" \t\r\n") != std::string::npos,
+  return parse_scores(read_file(path), path);
+}
+
+std::map<std::string, MethodScores> parse_scores(const std::string& file_text, const std::string& path) {
+  DSP_DEMAND(file_text.find_first_not_of(" \t\r\n") != std::string::npos,
              "cannot read scores '" << path << "': the file is empty (expected a header with method,task,seed,score)");
+  int header_lines = 0;  // a score CSV the suite wrote carries a dspbench header line; a user's need not
+  const std::string text = file_format::unseal_input(file_text, path, &header_lines);
   struct Entry {
     uint64_t seed;
     double score;
@@ -49,11 +57,12 @@ std::map<std::string, MethodScores> read_scores(const std::string& path) {
   // method → task → runs
   std::map<std::string, std::map<std::string, std::vector<Entry>>> raw;
   try {
-    io::CSVReader<4, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>> in(path);
+    io::CSVReader<4, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>> in(path.c_str(), text.data(),
+                                                                                    text.data() + text.size());
     in.read_header(io::ignore_extra_column, "method", "task", "seed", "score");
     std::string method, task, seed_text, score_text;
     while (in.read_row(method, task, seed_text, score_text)) {
-      const unsigned line = in.get_file_line();
+      const unsigned line = in.get_file_line() + header_lines;
       DSP_DEMAND(!method.empty(), path << ":" << line << ": empty method");
       DSP_DEMAND(!task.empty(), path << ":" << line << ": empty task");
       uint64_t seed = 0;

@@ -20,6 +20,8 @@ struct MethodScores {
 // missing or empty file, a missing column, a non-numeric or non-finite score, a seed that is
 // not an integer, a repeated (method, task, seed), unequal run counts over one method's tasks.
 std::map<std::string, MethodScores> read_scores(const std::string& path);
+// The same from the file's text (`path` only names it in messages).
+std::map<std::string, MethodScores> parse_scores(const std::string& text, const std::string& path);
 
 struct MethodSummary {
   std::string method;

@@ -2,7 +2,9 @@
 # The two commands of the README, in one script.
 #   scripts/setup.sh            install what is missing, build Release, run the paper's tables
 #                               on the default profile (DSPBENCH_PROFILE, default quick)
-#   scripts/setup.sh --test     install what is missing, build, run `ctest -L unit`
+#   scripts/setup.sh --test     install what is missing, build, run `ctest -L unit`; then the
+#                               same unit tests under ASan+UBSan (build-asan) and a fuzz smoke run
+#                               of every parser (build-fuzz, clang++, DSPBENCH_FUZZ_SECONDS each, default 5)
 #   scripts/setup.sh --cluster  also install slurm-wlm, munge, parallel; build; run `ctest -L cluster`
 # Both are idempotent: installed packages, a configured build and finished cells are skipped.
 set -euo pipefail
@@ -13,7 +15,7 @@ case "${1:-}" in
   "") ;;
   --test) mode=test ;;
   --cluster) mode=cluster ;;
-  -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
   *) echo "setup.sh: unknown argument '$1' (use --test, --cluster or nothing)" >&2; exit 2 ;;
 esac
 
@@ -26,6 +28,7 @@ required=(cmake g++ make git pkg-config libbullet-dev libeigen3-dev libgtest-dev
           libcli11-dev libfccp-dev nlohmann-json3-dev libtomlplusplus-dev)
 optional=(gnuplot-nox)
 if [ "$mode" = cluster ]; then required+=(slurm-wlm munge parallel python3); fi
+if [ "$mode" = test ]; then required+=(clang libclang-rt-14-dev); fi  # libFuzzer and its runtime
 
 is_installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -55,6 +58,22 @@ cmake --build "$build_dir" -j "$jobs"
 
 if [ "$mode" = test ]; then
   ctest --test-dir "$build_dir" -L unit --output-on-failure -j "$jobs"
+  # The same unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (every library, test
+  # and the dspbench executable the CLI tests run). Any report fails the run.
+  asan_dir="${DSPBENCH_ASAN_BUILD_DIR:-build-asan}"
+  t0=$(date +%s)
+  if [ ! -f "$asan_dir/CMakeCache.txt" ]; then
+    cmake -S . -B "$asan_dir" -DCMAKE_BUILD_TYPE=Release -DDSPBENCH_SANITIZE=ON -DDSPBENCH_PROFILE="$profile"
+  fi
+  cmake --build "$asan_dir" -j "$jobs"
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    ctest --test-dir "$asan_dir" -L unit --output-on-failure -j "$jobs"
+  echo "setup: sanitizer build and unit tests took $(( $(date +%s) - t0 ))s"
+  # A fuzz smoke run of every parser (scripts/fuzz.sh SECONDS for a longer one).
+  t0=$(date +%s)
+  scripts/fuzz.sh "${DSPBENCH_FUZZ_SECONDS:-5}" "${DSPBENCH_FUZZ_BUILD_DIR:-build-fuzz}"
+  echo "setup: fuzz build and smoke run took $(( $(date +%s) - t0 ))s"
 elif [ "$mode" = cluster ]; then
   ctest --test-dir "$build_dir" -L cluster --output-on-failure
 else

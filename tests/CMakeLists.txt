@@ -42,3 +42,10 @@ endforeach()
 # `ctest -L cluster`: a real single-node Slurm on localhost (skipped when slurm-wlm is not installed).
 add_test(NAME cluster_slurm COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:dspbench>)
 set_tests_properties(cluster_slurm PROPERTIES LABELS cluster TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# Every dspbench_micro case once, as a smoke test (Google Benchmark's JSON with its context block
+# is written beside; no timing is asserted anywhere).
+add_test(NAME micro_smoke
+  COMMAND dspbench_micro --benchmark_min_time=0 --benchmark_format=json
+          --benchmark_out=${CMAKE_BINARY_DIR}/micro_smoke.json --benchmark_out_format=json)
+set_tests_properties(micro_smoke PROPERTIES LABELS unit TIMEOUT 600)

@@ -3,9 +3,12 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <optional>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
 namespace dspbench::thresholds {
@@ -48,8 +51,22 @@ std::optional<double> parse_finite(std::string_view token) {
 }  // namespace
 
 ErrorList read_error_list_with_lines(const std::string& path) {
-  std::ifstream in(path);
-  DSP_DEMAND(in.good(), "cannot open error list '" << path << "' (missing or unreadable file)");
+  std::ifstream file(path);
+  DSP_DEMAND(file.good() && file_exists(path), "cannot open error list '" << path << "' (missing or unreadable file)");
+  std::ostringstream buffer;
+  buffer << file.rdbuf();
+  return parse_error_list(buffer.str(), path);
+}
+
+ErrorList parse_error_list(const std::string& file_text, const std::string& path) {
+  // A list the suite wrote carries a dspbench header line (checked, then skipped); a user's need not.
+  std::size_t line_number = 0;
+  std::string text = file_text;
+  if (file_format::looks_sealed(file_text)) {
+    text = file_format::unseal(file_text, path, "");
+    line_number = 1;
+  }
+  std::istringstream in(text);
   ErrorList list;
   list.path = path;
 
@@ -57,7 +74,6 @@ ErrorList read_error_list_with_lines(const std::string& path) {
   std::optional<std::size_t> column;
   std::size_t header_columns = 1;
   std::string raw;
-  std::size_t line_number = 0;
   while (std::getline(in, raw)) {
     ++line_number;
     const std::string_view line = trim(raw);

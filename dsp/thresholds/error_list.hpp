@@ -23,6 +23,8 @@ struct ErrorList {
 };
 
 ErrorList read_error_list_with_lines(const std::string& path);
+// The same from the file's text (`path` names it in messages).
+ErrorList parse_error_list(const std::string& text, const std::string& path);
 // Values only. Missing, unreadable or empty files are errors naming the file.
 std::vector<double> read_error_list(const std::string& path);
 

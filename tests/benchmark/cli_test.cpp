@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/atomic_file.hpp"
+#include "core/file_format.hpp"
 #include "tests/benchmark/command.hpp"
 
 namespace dspbench {
@@ -37,7 +38,7 @@ std::vector<std::string> split(const std::string& line) {
 
 // Header and the single row of a result file, with wall_seconds blanked.
 std::pair<std::string, std::string> row_without_wall_time(const std::string& path) {
-  std::istringstream in(read_file(path));
+  std::istringstream in(file_format::read_sealed(path, "results"));
   std::string header, row;
   std::getline(in, header);
   std::getline(in, row);
@@ -91,7 +92,7 @@ TEST(Cli, OfflineModeLogsOnePassOverTheScoredSet) {
   ASSERT_EQ(run(base + " --out " + dir + "/all.csv").exit_code, 0);
   ASSERT_EQ(run(base + " --filter-clean false --out " + dir + "/noisy.csv").exit_code, 0);
   auto pass_of = [&](const std::string& file) {
-    std::istringstream in(read_file(dir + "/" + file + ".filter.csv"));
+    std::istringstream in(file_format::read_sealed(dir + "/" + file + ".filter.csv", "filter_log"));
     std::string header, row, extra;
     std::getline(in, header);
     std::getline(in, row);

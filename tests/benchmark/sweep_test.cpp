@@ -18,6 +18,7 @@
 #include "benchmark/grid.hpp"
 #include "benchmark/sweep.hpp"
 #include "core/atomic_file.hpp"
+#include "core/file_format.hpp"
 #include "tests/benchmark/command.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
@@ -34,7 +35,7 @@ std::string temp_dir(const std::string& name) { return test_support::fresh_temp_
 
 // results.csv with the wall_seconds column blanked: the rest of a row is a pure function of its key.
 std::string results_without_wall_time(const std::string& dir) {
-  std::istringstream in(read_file(dir + "/results.csv"));
+  std::istringstream in(file_format::read_sealed(dir + "/results.csv", "results"));
   std::string line, out;
   std::getline(in, line);
   out += line + "\n";
@@ -163,7 +164,7 @@ TEST(Cache, PartialOrCorruptFilesAreNeverRead) {
     EXPECT_FALSE(read_cell_file(dir + "/abc.csv", "abc", header, line)) << cut;
   }
   std::string flipped = text;
-  flipped[flipped.find("0.5")] = '9';  // a changed byte, done marker intact
+  flipped[flipped.find("0.5")] = '9';  // a changed byte, header line intact
   write_file_atomically(dir + "/abc.csv", flipped);
   EXPECT_FALSE(read_cell_file(dir + "/abc.csv", "abc", header, line));
   write_file_atomically(dir + "/abc.csv", text + "x");

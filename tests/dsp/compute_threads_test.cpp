@@ -14,7 +14,14 @@
 #include "nn/compute_threads.hpp"
 
 // Every heap allocation of the process is counted while g_counting is set: Eigen and
-// std::vector reach malloc (or aligned_alloc) whichever allocator they use.
+// std::vector reach malloc (or aligned_alloc) whichever allocator they use. AddressSanitizer
+// owns malloc itself, so under it the counter is not installed and its tests skip.
+#if defined(__SANITIZE_ADDRESS__)
+#define DSPBENCH_COUNT_ALLOCATIONS 0
+#else
+#define DSPBENCH_COUNT_ALLOCATIONS 1
+#endif
+
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
@@ -23,6 +30,7 @@ void count() {
 }
 }  // namespace
 
+#if DSPBENCH_COUNT_ALLOCATIONS
 extern "C" {
 void* __libc_malloc(size_t);
 void* __libc_calloc(size_t, size_t);
@@ -50,6 +58,7 @@ int posix_memalign(void** out, size_t alignment, size_t n) {
   return *out ? 0 : ENOMEM;
 }
 }
+#endif
 
 namespace dspbench::dsp {
 namespace {
@@ -145,6 +154,7 @@ TEST(ComputeThreads, SettingIsPerCallingThreadAndClamped) {
 }
 
 TEST(ComputeThreads, AllocationCounterSeesEigenAndStandardAllocations) {
+  if (!DSPBENCH_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer replaces malloc; allocations are not counted";
   g_allocations = 0;
   g_counting = true;
   {
@@ -157,6 +167,7 @@ TEST(ComputeThreads, AllocationCounterSeesEigenAndStandardAllocations) {
 }
 
 TEST(ComputeThreads, NoHeapAllocationInTheTrainingLoopAfterTheFirstStep) {
+  if (!DSPBENCH_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer replaces malloc; allocations are not counted";
   for (int threads : {1, 2}) {
     const nn::ScopedComputeThreads scope(threads);
     Rng init(5), rng(6);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.hpp"
+#include "core/file_format.hpp"
 #include "core/error.hpp"
 #include "tests/report/fixtures.hpp"
 
@@ -27,7 +28,7 @@ std::string copy_results(const std::string& from, const std::string& name) {
 // Plants a regression: every score of the matching rows drops by `drop` (clamped at 0).
 void plant(const std::string& dir, const std::string& task, const std::string& method, const std::string& noise, double drop) {
   const std::string path = dir + "/results.csv";
-  std::ifstream in(path);
+  std::istringstream in(file_format::read_sealed(path, "results"));
   std::string line, text;
   std::getline(in, line);
   text = line + "\n";
@@ -40,7 +41,7 @@ void plant(const std::string& dir, const std::string& task, const std::string& m
     for (size_t i = 0; i < f.size(); ++i) text += (i ? "," : "") + f[i];
     text += "\n";
   }
-  write_file_atomically(path, text);
+  file_format::write_sealed(path, "results", text);
 }
 
 const CellComparison* find(const Comparison& c, const std::string& needle) {
@@ -93,11 +94,11 @@ TEST(Compare, PlantedRegressionIsCaught) {
   EXPECT_EQ(compare_results(base, worse, o).regressions, 0);
   // a lost cell is a regression too
   const std::string lost = copy_results(base, "cmp_lost");
-  std::ifstream in(lost + "/results.csv");
+  std::istringstream in(file_format::read_sealed(lost + "/results.csv", "results"));
   std::string text, line;
   while (std::getline(in, line))
     if (line.rfind("NeedleReach,bc,10,", 0) != 0) text += line + "\n";
-  write_file_atomically(lost + "/results.csv", text);
+  file_format::write_sealed(lost + "/results.csv", "results", text);
   o.margin = 0;
   const Comparison l = compare_results(base, lost, o);
   const CellComparison* gone = find(l, "task=NeedleReach method=bc clean=10 ");

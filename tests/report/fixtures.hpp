@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 #include <string>
 
+#include "core/file_format.hpp"
 #include "core/rng.hpp"
 
 namespace dspbench::report::testing {
@@ -39,7 +41,7 @@ inline std::string hash_of(const FakeRow& r) {
 // and Type 1 noise, offline DSP, six thresholds; `score` gives each run's success rate.
 inline void write_fake_results(const std::string& dir, const std::function<double(const FakeRow&)>& score,
                                int seeds = 5) {
-  std::ofstream out(dir + "/results.csv");
+  std::ostringstream out;  // sealed below, as the harness writes it (core/file_format.hpp)
   out << kResultsHeader;
   auto emit = [&](FakeRow r) {
     for (int s = 1; s <= seeds; ++s) {
@@ -48,10 +50,11 @@ inline void write_fake_results(const std::string& dir, const std::function<doubl
       out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
           << r.mode << "," << r.seed << "," << r.score << ",ok,20," << hash_of(r) << ",fake\n";
       if (r.method == "dsp" && r.perturbed > 0) {
-        std::ofstream log(dir + "/cells/" + hash_of(r) + ".filter.csv");
+        std::ostringstream log;
         log << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
         for (int step = 10; step <= 60; step += 10)
           log << step << ",320,40,30,20," << 0.3 + step / 100.0 << "," << 0.5 + step / 200.0 << ",0.6,0.9,0.01\n";
+        file_format::write_sealed(dir + "/cells/" + hash_of(r) + ".filter.csv", "filter_log", log.str());
       }
     }
   };
@@ -68,6 +71,7 @@ inline void write_fake_results(const std::string& dir, const std::function<doubl
         emit({task, "dsp", noise, t, "online", 25, 25});
     }
   }
+  file_format::write_sealed(dir + "/results.csv", "results", out.str());
 }
 
 // A plausible score: DSP > Perturbed, more data helps, a little seed noise.

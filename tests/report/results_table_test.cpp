@@ -6,13 +6,14 @@
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 
 namespace dspbench::report {
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / ("dspbench_table_" + name);
-  write_file_atomically(path.string(), text);
+  file_format::write_sealed(path.string(), "results", text);  // as the harness writes results
   return path.string();
 }
 
@@ -42,11 +43,15 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   EXPECT_DOUBLE_EQ(dsp.paper, 1.0);
   EXPECT_EQ(bc.runs, 2);
   EXPECT_NEAR(bc.iqm, 0.5, 1e-12);  // (0 + 1) / 2: the failed seed is a 0
+  EXPECT_EQ(bc.failed, 1);          // ... and the table says so
+  EXPECT_EQ(dsp.failed, 0);
   EXPECT_EQ(cells[1].runs, 0);      // no dp rows: an empty cell, printed as --
   const std::string latex = table_latex(needle_reach_table(), cells, "test");
   EXPECT_NE(latex.find("\\toprule"), std::string::npos);
   EXPECT_NE(latex.find("\\textbf{0.90}"), std::string::npos) << latex;
   EXPECT_NE(latex.find("(paper 1.00)"), std::string::npos);
+  EXPECT_NE(latex.find("1 failed run counted as 0 here."), std::string::npos) << latex;
+  EXPECT_NE(table_csv(cells).find(",n_failed\n"), std::string::npos);
   const std::string table = table_csv(cells);
   EXPECT_NE(table.find("DSP,NeedleReach,"), std::string::npos);
 }
@@ -63,7 +68,7 @@ TEST(ResultsTable, BadFilesAreNamed) {
     read_results(path);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ":2: success_rate 1.7 is not in [0, 1]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path + ":3: success_rate 1.7 is not in [0, 1]"), std::string::npos) << e.what();
   }
 }
 

@@ -1,0 +1,144 @@
+#include "core/file_format.hpp"
+
+#include <cctype>
+#include <map>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/provenance.hpp"
+
+namespace dspbench::file_format {
+
+namespace {
+const std::map<std::string, int>& kinds() {
+  static const std::map<std::string, int> k = {{"cell", 1},     {"filter_log", 1}, {"results", 1}, {"artefact", 1},
+                                               {"table", 1},    {"report", 1},     {"dataset", 1}};
+  return k;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+struct Style {
+  std::string open, close;
+};
+Style style_for(const std::string& path) {
+  if (ends_with(path, ".tex")) return {"% ", ""};
+  if (ends_with(path, ".html") || ends_with(path, ".htm") || ends_with(path, ".md")) return {"<!-- ", " -->"};
+  return {"# ", ""};
+}
+
+const char* const kOpeners[] = {"# dspbench ", "% dspbench ", "<!-- dspbench "};
+
+std::string known_kinds() {
+  std::string out;
+  for (const auto& [k, v] : kinds()) out += (out.empty() ? "" : ", ") + k;
+  return out;
+}
+
+// Parses the first line; throws naming `path` when it is not a well-formed header.
+Header parse_header(const std::string& text, const std::string& path) {
+  const size_t eol = text.find('\n');
+  DSP_DEMAND(eol != std::string::npos,
+             "'" << path << "' is truncated: its dspbench header line has no end (the file is " << text.size()
+                 << " bytes)");
+  std::string line = text.substr(0, eol);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::string rest;
+  for (const char* opener : kOpeners) {
+    const std::string o = opener;
+    if (line.compare(0, o.size(), o) == 0) {
+      rest = line.substr(o.size());
+      break;
+    }
+  }
+  if (ends_with(rest, " -->")) rest.resize(rest.size() - 4);
+  // rest = "<kind> v<N> fnv1a64=<16 hex>"
+  const size_t s1 = rest.find(' ');
+  const size_t s2 = s1 == std::string::npos ? std::string::npos : rest.find(' ', s1 + 1);
+  DSP_DEMAND(s2 != std::string::npos, "'" << path << "': malformed dspbench header line '" << line << "'");
+  Header h;
+  h.kind = rest.substr(0, s1);
+  const std::string version = rest.substr(s1 + 1, s2 - s1 - 1);
+  const std::string digest = rest.substr(s2 + 1);
+  DSP_DEMAND(version.size() >= 2 && version.size() <= 6 && version[0] == 'v' &&
+                 version.find_first_not_of("0123456789", 1) == std::string::npos,
+             "'" << path << "': malformed format version '" << version << "' in its header line");
+  h.version = std::stoi(version.substr(1));
+  const std::string prefix = "fnv1a64=";
+  DSP_DEMAND(digest.size() == prefix.size() + 16 && digest.compare(0, prefix.size(), prefix) == 0 &&
+                 digest.find_first_not_of("0123456789abcdef", prefix.size()) == std::string::npos,
+             "'" << path << "': malformed checksum '" << digest << "' in its header line");
+  h.digest = digest.substr(prefix.size());
+  h.body_offset = eol + 1;
+  return h;
+}
+}  // namespace
+
+int current_version(const std::string& kind) {
+  const auto it = kinds().find(kind);
+  return it == kinds().end() ? 0 : it->second;
+}
+
+std::string seal(const std::string& kind, const std::string& body, const std::string& path) {
+  const int version = current_version(kind);
+  DSP_DEMAND(version > 0, "internal: unknown file kind '" << kind << "'");
+  const Style s = style_for(path);
+  return s.open + "dspbench " + kind + " v" + std::to_string(version) + " fnv1a64=" + hex_digest(body) + s.close +
+         "\n" + body;
+}
+
+void write_sealed(const std::string& path, const std::string& kind, const std::string& body) {
+  write_file_atomically(path, seal(kind, body, path));
+}
+
+bool looks_sealed(const std::string& text) {
+  for (const char* opener : kOpeners) {
+    const std::string o = opener;
+    if (text.compare(0, o.size(), o) == 0) return true;
+    // A truncated header is still recognisably ours.
+    if (text.size() < o.size() && o.compare(0, text.size(), text) == 0 && text.size() >= 3) return true;
+  }
+  return false;
+}
+
+std::string unseal(const std::string& text, const std::string& path, const std::string& kind, int* version) {
+  DSP_DEMAND(!text.empty(), "'" << path << "' is empty" << (kind.empty() ? "" : " (expected a dspbench " + kind + " file)"));
+  DSP_DEMAND(looks_sealed(text), "'" << path << "' has no dspbench header line"
+                                     << (kind.empty() ? "" : " (expected '# dspbench " + kind + " v1 ...')")
+                                     << ": not written by dspbench, or its beginning is lost");
+  const Header h = parse_header(text, path);
+  const int known = current_version(h.kind);
+  DSP_DEMAND(known > 0, "'" << path << "' is of unknown kind '" << h.kind << "' (known: " << known_kinds() << ")");
+  DSP_DEMAND(kind.empty() || h.kind == kind, "'" << path << "' is a dspbench " << h.kind << " file, expected " << kind);
+  DSP_DEMAND(h.version <= known, "'" << path << "' is " << h.kind << " format v" << h.version
+                                     << ", written by a newer dspbench; this build reads up to v" << known);
+  DSP_DEMAND(h.version >= 1, "'" << path << "': format version v" << h.version << " does not exist");
+  std::string body = text.substr(h.body_offset);
+  DSP_DEMAND(hex_digest(body) == h.digest, "'" << path << "' is truncated or corrupt: checksum "
+                                               << hex_digest(body) << " of its " << body.size()
+                                               << " bytes does not match the header's " << h.digest);
+  if (version) *version = h.version;
+  return body;
+}
+
+std::string read_sealed(const std::string& path, const std::string& kind, int* version) {
+  return unseal(read_file(path), path, kind, version);
+}
+
+std::string unseal_input(const std::string& text, const std::string& path, int* header_lines) {
+  DSP_DEMAND(text.find_first_not_of(" \t\r\n") != std::string::npos, "'" << path << "' is empty");
+  if (looks_sealed(text)) {
+    if (header_lines) *header_lines = 1;
+    return unseal(text, path, "");
+  }
+  if (header_lines) *header_lines = 0;
+  return text;
+}
+
+std::string read_input(const std::string& path, int* header_lines) {
+  return unseal_input(read_file(path), path, header_lines);
+}
+
+}  // namespace dspbench::file_format

@@ -1,0 +1,147 @@
+// The header line every written file carries, and the checks on reading it back.
+#include "core/file_format.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+
+#include "core/atomic_file.hpp"
+#include "core/dataset_file.hpp"
+#include "core/error.hpp"
+
+namespace dspbench {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "dspbench_file_format";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(FileFormat, HeaderStyleFollowsTheExtension) {
+  EXPECT_EQ(file_format::seal("results", "a,b\n1,2\n", "x.csv").substr(0, 28), "# dspbench results v1 fnv1a6");
+  EXPECT_EQ(file_format::seal("table", "x", "t.tex").substr(0, 20), "% dspbench table v1 ");
+  const std::string html = file_format::seal("report", "<!DOCTYPE html>\n", "r.html");
+  EXPECT_EQ(html.substr(0, 25), "<!-- dspbench report v1 f");
+  EXPECT_NE(html.find(" -->\n<!DOCTYPE html>"), std::string::npos) << html;
+  EXPECT_EQ(file_format::unseal(html, "r.html", "report"), "<!DOCTYPE html>\n");
+  EXPECT_THROW(file_format::seal("nonsense", "x", "x.csv"), Error);
+}
+
+TEST(FileFormat, RoundTripAndEveryDamageIsNamed) {
+  const std::string path = temp_path("r.csv");
+  const std::string body = "task,score\nNeedleReach,0.5\n";
+  file_format::write_sealed(path, "results", body);
+  int version = 0;
+  EXPECT_EQ(file_format::read_sealed(path, "results", &version), body);
+  EXPECT_EQ(version, 1);
+  const std::string text = read_file(path);
+
+  auto fails = [&](const std::string& content, const std::string& kind, const std::string& expected) {
+    write_file_atomically(path, content);
+    const std::string message = error_of([&] { file_format::read_sealed(path, kind); });
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+  };
+  fails("", "results", "is empty");
+  fails(text.substr(0, 10), "results", "truncated");
+  fails(text.substr(0, text.size() - 5), "results", "truncated or corrupt: checksum");
+  std::string flipped = text;
+  flipped[flipped.find("0.5")] = '7';
+  fails(flipped, "results", "truncated or corrupt");
+  fails(text + "extra\n", "results", "truncated or corrupt");
+  fails(body, "results", "has no dspbench header line");
+  fails(file_format::seal("dataset", body, path), "results", "is a dspbench dataset file, expected results");
+  std::string newer = text;
+  newer.replace(newer.find(" v1 "), 4, " v2 ");
+  fails(newer, "results", "results format v2, written by a newer dspbench; this build reads up to v1");
+  std::string unknown = text;
+  unknown.replace(unknown.find("results"), 7, "weights");
+  fails(unknown, "", "unknown kind 'weights'");
+  fails("# dspbench results v1 fnv1a64=xyz\n", "results", "malformed checksum");
+  fails("# dspbench results version1 fnv1a64=0000000000000000\n", "results", "malformed format version");
+  EXPECT_NE(error_of([&] { file_format::read_sealed(temp_path("missing.csv"), "results"); }).find("no such file"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { file_format::read_sealed(std::filesystem::temp_directory_path().string(), "results"); })
+                .find("is a directory"),
+            std::string::npos);
+}
+
+TEST(FileFormat, UserInputsNeedNoHeaderButAreCheckedWhenTheyHaveOne) {
+  int lines = -1;
+  EXPECT_EQ(file_format::unseal_input("method,task\n", "s.csv", &lines), "method,task\n");
+  EXPECT_EQ(lines, 0);
+  const std::string sealed = file_format::seal("results", "method,task\n", "s.csv");
+  EXPECT_EQ(file_format::unseal_input(sealed, "s.csv", &lines), "method,task\n");
+  EXPECT_EQ(lines, 1);
+  EXPECT_THROW(file_format::unseal_input(sealed.substr(0, sealed.size() - 2), "s.csv"), Error);
+  EXPECT_NE(error_of([] { file_format::unseal_input(" \n", "s.csv"); }).find("'s.csv' is empty"), std::string::npos);
+  // A comment that merely starts with '#' is a user's, not ours.
+  EXPECT_EQ(file_format::unseal_input("# my notes\n1\n", "e.txt"), "# my notes\n1\n");
+}
+
+Dataset small_set(int episodes, bool perturbed) {
+  Dataset d;
+  const int rows = episodes * 3;
+  d.inputs.resize(rows, 2);
+  d.actions.resize(rows, 1);
+  for (int i = 0; i < rows; ++i) {
+    d.inputs(i, 0) = 0.1f * i;
+    d.inputs(i, 1) = 1.0f / 3.0f + i;
+    d.actions(i, 0) = -0.7f * i;
+    d.perturbed.push_back(perturbed && i % 2);
+    d.from_perturbed.push_back(perturbed);
+    d.episode.push_back(i / 3);
+  }
+  d.episodes = episodes;
+  return d;
+}
+
+TEST(DatasetFile, RoundTripsBitIdenticalAndRefusesMoreEpisodesThanItHolds) {
+  DatasetFile file;
+  file.task = "NeedleReach";
+  file.noise = "gaussian";
+  file.seed = 3;
+  file.clean_attempts = 5;
+  file.perturbed_success_rate = 0.5;
+  file.clean = small_set(2, false);
+  file.perturbed = small_set(3, true);
+  const std::string path = temp_path("d.dataset");
+  write_dataset_file(path, file);
+  const DatasetFile back = read_dataset_file(path);
+  EXPECT_EQ(back.task, "NeedleReach");
+  EXPECT_EQ(back.noise, "gaussian");
+  EXPECT_EQ(back.seed, 3u);
+  EXPECT_EQ(back.clean.inputs, file.clean.inputs);
+  EXPECT_EQ(back.perturbed.actions, file.perturbed.actions);
+  EXPECT_EQ(back.perturbed.perturbed, file.perturbed.perturbed);
+  EXPECT_EQ(back.perturbed.from_perturbed, file.perturbed.from_perturbed);
+  EXPECT_EQ(back.perturbed.episodes, 3);
+  const Dataset first = first_episodes(back.perturbed, 2, "--perturbed", path);
+  EXPECT_EQ(first.size(), 6);
+  EXPECT_EQ(first.episodes, 2);
+  EXPECT_NE(error_of([&] { first_episodes(back.clean, 3, "--clean", path); })
+                .find("--clean 3 asks more episodes than dataset '" + path + "' holds (2)"),
+            std::string::npos);
+  // Damage is named; content errors carry the line.
+  const std::string text = read_file(path);
+  write_file_atomically(path, text.substr(0, text.size() / 2));
+  EXPECT_NE(error_of([&] { read_dataset_file(path); }).find("truncated or corrupt"), std::string::npos);
+  std::string body = dataset_file_body(file);
+  body.replace(body.find("clean,1,0,"), 10, "clean,7,0,");
+  write_file_atomically(path, file_format::seal("dataset", body, path));
+  EXPECT_NE(error_of([&] { read_dataset_file(path); }).find(path + ":"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dspbench
