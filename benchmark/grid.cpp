@@ -188,9 +188,14 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       DSP_DEMAND(mix_array && !mix_array->empty(), at << ": a cell block needs 'mixes' = [[N, Ñ], ...]");
       for (const auto& m : *mix_array) {
         const auto* pair = m.as_array();
-        DSP_DEMAND(pair && pair->size() == 2 && (*pair)[0].value<int64_t>() && (*pair)[1].value<int64_t>(),
-                   where(source, m) << ": each mix must be [N, Ñ] (two integers)");
-        mixes.emplace_back(static_cast<int>(*(*pair)[0].value<int64_t>()), static_cast<int>(*(*pair)[1].value<int64_t>()));
+        // as_integer, not value<int64_t>: toml++ converts floats (e.g. 3e22) with undefined behaviour.
+        const auto* n = pair && pair->size() == 2 ? (*pair)[0].as_integer() : nullptr;
+        const auto* n_tilde = pair && pair->size() == 2 ? (*pair)[1].as_integer() : nullptr;
+        DSP_DEMAND(n && n_tilde, where(source, m) << ": each mix must be [N, Ñ] (two integers)");
+        constexpr int64_t kMaxEpisodes = 1000000;
+        DSP_DEMAND(std::abs(n->get()) <= kMaxEpisodes && std::abs(n_tilde->get()) <= kMaxEpisodes,
+                   where(source, m) << ": episode counts above " << kMaxEpisodes << " are not supported");
+        mixes.emplace_back(static_cast<int>(n->get()), static_cast<int>(n_tilde->get()));
       }
       const auto noises = strings_of(*block, "noise", source, {"none"});
       const auto methods = strings_of(*block, "methods", source, {});

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -33,10 +34,15 @@ void read_positive(const toml::table& table, const std::string& source, const ch
     DSP_DEMAND(*value >= 0, source << ": '" << key << "' must not be negative, got " << *value);
     out = static_cast<T>(*value);
   } else {
-    auto value = node->value<int64_t>();
-    DSP_DEMAND(value.has_value(), source << ": '" << key << "' must be an integer");
-    DSP_DEMAND(*value > 0, source << ": '" << key << "' must be positive, got " << *value);
-    out = static_cast<T>(*value);
+    // as_integer, not value<int64_t>: toml++ would convert a float such as 3e22 with undefined
+    // behaviour (found by fuzz_profile).
+    const auto* integer = node->as_integer();
+    DSP_DEMAND(integer != nullptr, source << ": '" << key << "' must be an integer");
+    const int64_t value = integer->get();
+    DSP_DEMAND(value > 0, source << ": '" << key << "' must be positive, got " << value);
+    DSP_DEMAND(static_cast<uint64_t>(value) <= static_cast<uint64_t>(std::numeric_limits<T>::max()),
+               source << ": '" << key << "' is too large, got " << value);
+    out = static_cast<T>(value);
   }
 }
 }  // namespace
@@ -84,9 +90,10 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   if (const auto* seeds = table.get_as<toml::array>("seeds")) {
     p.seeds.clear();
     for (const auto& s : *seeds) {
-      auto value = s.value<int64_t>();
-      DSP_DEMAND(value && *value >= 0, source << ":" << s.source().begin.line << ": seeds must be non-negative integers");
-      p.seeds.push_back(static_cast<uint64_t>(*value));
+      const auto* value = s.as_integer();
+      DSP_DEMAND(value && value->get() >= 0,
+                 source << ":" << s.source().begin.line << ": seeds must be non-negative integers");
+      p.seeds.push_back(static_cast<uint64_t>(value->get()));
     }
     DSP_DEMAND(!p.seeds.empty(), source << ": 'seeds' must not be empty");
   }

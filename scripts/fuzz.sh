@@ -26,7 +26,7 @@ for t in "${targets[@]}"; do
   mkdir -p "$build/fuzz-corpus/$t"
   log="$build/fuzz-artifacts/$t.log"
   start=$(date +%s)
-  if "$build/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+  if "$build/fuzz/fuzz_$t" -seed="${DSPBENCH_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
        -artifact_prefix="$build/fuzz-artifacts/$t-" -print_final_stats=1 \
        "$build/fuzz-corpus/$t" "fuzz/corpus/$t" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo '?')

@@ -38,6 +38,10 @@ TEST(Profile, BadValuesAreNamed) {
   EXPECT_EQ(error_of("schedule = \"sigmoid\"\n"), "bad.toml: 'schedule' must be 'linear' or 'cosine', got 'sigmoid'");
   EXPECT_EQ(error_of("perturb_share = 1.5\n"), "bad.toml: 'perturb_share' must be in [0, 1], got 1.5");
   EXPECT_NE(error_of("seeds = [1, 2\n").find("bad.toml:"), std::string::npos);
+  // A float where an integer belongs is refused, not converted (fuzz_profile found 3e22).
+  EXPECT_EQ(error_of("emb_dim = 3e22\n"), "bad.toml: 'emb_dim' must be an integer");
+  EXPECT_EQ(error_of("batch_size = 3000000000\n"), "bad.toml: 'batch_size' is too large, got 3000000000");
+  EXPECT_EQ(error_of("seeds = [1.5]\n"), "bad.toml:1: seeds must be non-negative integers");
 }
 
 TEST(Profile, UnknownProfileSuggestsNearest) {
