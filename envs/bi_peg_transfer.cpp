@@ -14,10 +14,6 @@ using Eigen::Isometry3d;
 using Eigen::Vector3d;
 constexpr double S = psm::kScaling;
 
-const Vector3d kBoardCentre = Vector3d(0.55, 0, 0.6861) * S;
-const Vector3d kBoardSize = Vector3d(0.103, 0.154, 0.022) * S;
-constexpr double kPegRadius = 0.001 * S;
-constexpr double kPegLength = 0.028 * S;
 constexpr double kBlockMass = 0.01;
 constexpr double kOpen = 0.5;
 constexpr double kClose = -0.5;
@@ -71,14 +67,7 @@ Eigen::Isometry3d BiPegTransferEnv::waypoint_link_pose(int index) const {
 }
 
 btRigidBody* BiPegTransferEnv::build_objects(Rng& rng) {
-  scene::add_table(*world_);
-  btCollisionShape* board = world_->own(std::make_unique<btBoxShape>(to_bt(Vector3d(kBoardSize / 2))));
-  world_->add_static(board, btTransform(btQuaternion::getIdentity(), to_bt(kBoardCentre)), 1.0);
-  btCollisionShape* peg = world_->own(std::make_unique<btCylinderShapeZ>(
-      btVector3(btScalar(kPegRadius), btScalar(kPegRadius), btScalar(kPegLength / 2))));
-  for (int i = 0; i < kNumPegs; ++i) {
-    world_->add_static(peg, btTransform(btQuaternion::getIdentity(), to_bt(PegTransferEnv::peg_position(i))), 1.0);
-  }
+  PegTransferEnv::add_table_board_and_pegs(*world_);
   // Shuffle pegs 0-5 and 6-11 separately (Fisher-Yates).
   for (int i = 0; i < kNumPegs; ++i) pegs_[i] = i;
   for (int half = 0; half < 2; ++half) {

@@ -75,6 +75,8 @@ class PegTransferEnv : public PsmGraspEnv {
   // Block waypoint link `index` (0..2) in the block frame.
   static Eigen::Isometry3d block_link(int index);
   static double board_top_z();
+  // The fixed scene of both peg tasks: table, peg board and its 12 pegs.
+  static void add_table_board_and_pegs(BulletWorld& world);
   int goal_peg() const { return pegs_[0]; }
   int start_peg() const { return start_peg_; }
 

@@ -71,15 +71,19 @@ Eigen::Isometry3d PegTransferEnv::waypoint_link_pose() const { return object_pos
 
 Eigen::Vector3d PegTransferEnv::start_position() const { return Vector3d(2.5, 0.25, 3.776); }
 
-btRigidBody* PegTransferEnv::build_objects(Rng& rng) {
-  scene::add_table(*world_);
-  btCollisionShape* board = world_->own(std::make_unique<btBoxShape>(to_bt(Vector3d(kBoardSize / 2))));
-  world_->add_static(board, btTransform(btQuaternion::getIdentity(), to_bt(kBoardCentre)), 1.0);
-  btCollisionShape* peg = world_->own(std::make_unique<btCylinderShapeZ>(
+void PegTransferEnv::add_table_board_and_pegs(BulletWorld& world) {
+  scene::add_table(world);
+  btCollisionShape* board = world.own(std::make_unique<btBoxShape>(to_bt(Vector3d(kBoardSize / 2))));
+  world.add_static(board, btTransform(btQuaternion::getIdentity(), to_bt(kBoardCentre)), 1.0);
+  btCollisionShape* peg = world.own(std::make_unique<btCylinderShapeZ>(
       btVector3(btScalar(kPegRadius), btScalar(kPegRadius), btScalar(kPegLength / 2))));
   for (int i = 0; i < kNumPegs; ++i) {
-    world_->add_static(peg, btTransform(btQuaternion::getIdentity(), to_bt(peg_position(i))), 1.0);
+    world.add_static(peg, btTransform(btQuaternion::getIdentity(), to_bt(peg_position(i))), 1.0);
   }
+}
+
+btRigidBody* PegTransferEnv::build_objects(Rng& rng) {
+  add_table_board_and_pegs(*world_);
   // Shuffle pegs 0-5 and 6-11 separately (Fisher-Yates).
   for (int i = 0; i < kNumPegs; ++i) pegs_[i] = i;
   for (int half = 0; half < 2; ++half) {
