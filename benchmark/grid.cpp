@@ -342,6 +342,8 @@ double env_step(const std::string& task) {
   if (task == "GauzeRetrieve") return 0.00018;
   if (task == "NeedlePick") return 0.00042;
   if (task == "PegTransfer") return 0.0026;
+  if (task == "NeedleRegrasp") return 0.00023;
+  if (task == "BiPegTransfer") return 0.00525;  // six 6-hull blocks
   return 0.0005;
 }
 constexpr int kUnknownHorizon = 100;      // tasks not registered yet
