@@ -286,93 +286,77 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   std::map<std::string, report::PaperValue> reported;
   if (file_exists(reported_path)) reported = report::read_reported(reported_path);
 
-  auto matches = [](const report::ResultRecord& r, const CellConfig& c) {
-    const KeyValues id = c.identity();
-    auto get = [&](const char* k) {
-      for (const auto& [name, value] : id)
-        if (name == k) return value;
-      return std::string();
-    };
-    return r.task == c.task && r.method == c.method && r.clean == c.clean && r.perturbed == c.perturbed &&
-           r.noise == get("noise") && r.threshold == get("threshold") && r.mode == get("mode");
-  };
   auto setting_of = [](const CellConfig& c) {
     return "(" + std::to_string(c.clean) + "," + std::to_string(c.perturbed) + ") " + (c.perturbed ? c.noise : "clean");
   };
-  Rng rng(derive_seed(0, "artefact." + name));
+  auto table_cell = [&](const GridCell& g) {
+    const CellConfig& c = g.config;
+    const KeyValues id = c.identity();
+    report::TableCell t;
+    t.setting = setting_of(c);
+    t.method_label = g.label;
+    t.task = c.task;
+    t.method = c.method;
+    t.noise = id[4].second;
+    t.threshold = id[5].second;
+    t.mode = id[6].second;
+    t.clean = c.clean;
+    t.perturbed = c.perturbed;
+    t.paper_key = g.paper_key;
+    return t;
+  };
+  // One row per declared cell, then per (setting, label) an aggregate over its tasks: all
+  // through report::aggregate_table, so these numbers are the paper tables' numbers.
+  report::TableSpec spec;
+  spec.name = artefact.name;
+  std::vector<const GridCell*> row_cells;
+  std::vector<std::pair<std::string, std::string>> group_order;
+  std::map<std::pair<std::string, std::string>, report::TableCell> groups;
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> group_keys;
+  for (const auto& cell : artefact.cells) {
+    spec.cells.push_back(table_cell(cell));
+    row_cells.push_back(&cell);
+    const auto group = std::make_pair(setting_of(cell.config), cell.label);
+    if (!groups.count(group)) {
+      group_order.push_back(group);
+      groups[group] = spec.cells.back();
+      groups[group].task.clear();
+    }
+    groups[group].tasks.push_back(cell.config.task);
+    group_keys[group].insert(replace_task(cell.paper_key, cell.config.task));
+  }
+  for (const auto& group : group_order) {
+    report::TableCell t = groups[group];
+    if (t.tasks.size() < 2) continue;
+    const auto& keys = group_keys[group];
+    t.paper_key = keys.size() == 1 ? *keys.begin() : "";
+    spec.cells.push_back(t);
+  }
+  const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
+
   std::ostringstream out;
   out << "artefact,setting,method,task,clean,perturbed,noise,threshold,mode,status,n_runs,n_failed,iqm,ci_low,ci_high,"
          "paper,paper_ci,paper_key\n";
-  // Per (setting, label): the tasks' score columns, for an aggregate row over tasks.
-  std::map<std::pair<std::string, std::string>, std::vector<std::vector<double>>> groups;
-  std::map<std::pair<std::string, std::string>, std::set<std::string>> group_keys;
-  std::map<std::pair<std::string, std::string>, std::vector<std::vector<uint8_t>>> group_failures;
-  std::vector<std::pair<std::string, std::string>> group_order;
-  for (const auto& cell : artefact.cells) {
-    const CellConfig& c = cell.config;
-    std::vector<double> scores;
-    std::vector<uint8_t> failures;
-    int failed = 0;
-    for (const auto& r : results)
-      if (matches(r, c)) {
-        scores.push_back(r.success_rate);  // 0 for a failed run (read_results): counted, never dropped
-        failures.push_back(r.status != "ok");
-        failed += r.status != "ok";
-      }
-    std::string status = cell.skip_reason.empty() ? (scores.empty() ? "missing" : "ok") : "skipped: " + cell.skip_reason;
-    if (cell.skip_reason.empty() && scores.size() < profile.seeds.size()) ++missing;
-    std::string stats = ",,";
-    if (!scores.empty()) {
-      const auto matrix = report::ScoreMatrix::from_task_columns({scores}, {c.task});
-      Rng cell_rng = rng.child(cell_label(c));
-      const auto ci = report::bootstrap_ci(matrix, [](const report::ScoreMatrix& m) { return report::iqm(m); },
-                                           cell_rng, 10000);
-      stats = fixed4(ci.point) + "," + fixed4(ci.low) + "," + fixed4(ci.high);
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const report::AggregatedCell& a = cells[i];
+    const bool aggregate = i >= row_cells.size();
+    std::string status = a.runs > 0 ? "ok" : "missing";
+    if (!aggregate) {
+      const GridCell& g = *row_cells[i];
+      if (!g.skip_reason.empty()) status = "skipped: " + g.skip_reason;
+      else if (a.runs < static_cast<int>(profile.seeds.size())) ++missing;
+    } else if (a.runs == 0) {
+      continue;  // no task of the group has runs yet
     }
-    std::string paper = ",";
-    if (!cell.paper_key.empty()) {
-      const auto it = reported.find(cell.paper_key);
-      if (it != reported.end()) paper = it->second.value + "," + it->second.ci;
-    }
-    const auto id = c.identity();
-    out << artefact.name << ",\"" << setting_of(c) << "\"," << csv_escape(cell.label) << "," << c.task << "," << c.clean
-        << "," << c.perturbed << "," << id[4].second << "," << id[5].second << "," << id[6].second << ","
-        << csv_escape(status) << "," << scores.size() << "," << failed << "," << stats << "," << paper << ","
-        << csv_escape(cell.paper_key) << "\n";
-    const auto group = std::make_pair(setting_of(c), cell.label);
-    if (!groups.count(group)) group_order.push_back(group);
-    if (!scores.empty()) {
-      groups[group].push_back(scores);
-      group_failures[group].push_back(failures);
-    } else {
-      groups[group];
-    }
-    group_keys[group].insert(replace_task(cell.paper_key, c.task));
-  }
-  // Aggregate over tasks (rectangular: the same number of runs on every task with results).
-  for (const auto& group : group_order) {
-    auto columns = groups[group];
-    if (columns.size() < 2) continue;
-    size_t runs = columns.front().size();
-    for (const auto& col : columns) runs = std::min(runs, col.size());
-    for (auto& col : columns) col.resize(runs);
-    int group_failed = 0;
-    for (const auto& col : group_failures[group])
-      for (size_t i = 0; i < runs && i < col.size(); ++i) group_failed += col[i];
-    const auto matrix = report::ScoreMatrix::from_task_columns(columns);
-    Rng agg_rng = rng.child("aggregate " + group.first + " " + group.second);
-    const auto ci = report::bootstrap_ci(matrix, [](const report::ScoreMatrix& m) { return report::iqm(m); }, agg_rng,
-                                         10000);
-    std::string paper = ",", key;
-    if (group_keys[group].size() == 1) {
-      key = *group_keys[group].begin();
-      const auto it = reported.find(key);
-      if (it != reported.end()) paper = it->second.value + "," + it->second.ci;
-      else key.clear();
-    }
-    out << artefact.name << ",\"" << group.first << "\"," << csv_escape(group.second) << ",Aggregate,,,,,,ok,"
-        << runs * columns.size() << "," << group_failed << "," << fixed4(ci.point) << "," << fixed4(ci.low) << "," << fixed4(ci.high) << ","
-        << paper << "," << csv_escape(key) << "\n";
+    const report::TableCell& t = a.cell;
+    const std::string stats = a.runs > 0 ? fixed4(a.iqm) + "," + fixed4(a.ci_low) + "," + fixed4(a.ci_high) : ",,";
+    const std::string paper = a.has_paper ? fixed4(a.paper) + "," + a.paper_ci : ",";
+    out << artefact.name << ",\"" << t.setting << "\"," << csv_escape(t.method_label) << ","
+        << (aggregate ? "Aggregate" : t.task) << "," << (aggregate ? "" : std::to_string(t.clean)) << ","
+        << (aggregate ? "" : std::to_string(t.perturbed)) << "," << (aggregate ? "" : t.noise) << ","
+        << (aggregate ? "" : t.threshold) << "," << (aggregate ? "" : t.mode) << "," << csv_escape(status) << ","
+        << a.runs * std::max(a.n_tasks, 1) << "," << a.failed << "," << stats << "," << paper << ","
+        << csv_escape(a.has_paper ? t.paper_key : (aggregate ? "" : t.paper_key)) << "\n";
   }
   const std::string dir = results_dir + "/artefacts";
   make_directories(dir);
@@ -416,7 +400,7 @@ std::vector<std::string> write_tables(const std::string& results_dir, const std:
   make_directories(table_dir);
   std::vector<std::string> written;
   for (const auto& spec : {report::needle_reach_table()}) {
-    const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/derive_seed(0, spec.name));
+    const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
     file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", report::table_csv(cells));
     file_format::write_sealed(table_dir + "/" + spec.name + ".tex", "table", report::table_latex(spec, cells, profile_name));
     written.push_back(table_dir + "/" + spec.name + ".csv");

@@ -434,7 +434,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   std::vector<TableSpec> specs = paper_tables();
   specs.insert(specs.begin(), needle_reach_table());
   for (const auto& spec : specs) {
-    const auto cells = aggregate_table(spec, results, reported, derive_seed(options.seed, spec.name), options.reps);
+    const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
     file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", table_csv(cells));

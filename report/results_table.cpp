@@ -140,6 +140,13 @@ TableContext context_from_results(const std::string& profile, const std::vector<
   return c;
 }
 
+std::string aggregation_identity(const TableCell& cell, const std::vector<std::string>& tasks) {
+  std::string id = cell.method + "|" + cell.noise + "|" + std::to_string(cell.clean) + "|" + std::to_string(cell.perturbed);
+  if (cell.method == "dsp") id += "|" + cell.threshold + "|" + cell.mode;
+  for (const auto& t : tasks) id += "|" + t;
+  return id;
+}
+
 std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::vector<ResultRecord>& results,
                                             const std::map<std::string, PaperValue>& reported, uint64_t seed,
                                             int reps) {
@@ -188,7 +195,9 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
         for (uint64_t seed : common) a.failed += static_cast<int>(f.count(seed));
       a.n_tasks = static_cast<int>(columns.size());
       const ScoreMatrix matrix = ScoreMatrix::from_task_columns(columns, names);
-      Rng cell_rng = rng.child(cell.setting + "/" + cell.method_label);
+      // The stream follows what is aggregated, not the table: a cell printed in several files
+      // (artefact CSV, paper table, report page) has the same interval in each.
+      Rng cell_rng = rng.child(aggregation_identity(cell, names));
       const IntervalEstimate ci = bootstrap_ci(matrix, [](const ScoreMatrix& m) { return iqm(m); }, cell_rng, reps);
       a.iqm = ci.point;
       a.ci_low = ci.low;

@@ -76,6 +76,11 @@ struct AggregatedCell {
   std::string paper_ci;
 };
 
+// What a cell's bootstrap stream is keyed by: method, noise, mix (threshold and mode for DSP)
+// and the tasks with runs. Labels and table names do not enter it.
+std::string aggregation_identity(const TableCell& cell, const std::vector<std::string>& tasks);
+
+// `seed` is the root of every cell's stream (see aggregation_identity).
 std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::vector<ResultRecord>& results,
                                             const std::map<std::string, PaperValue>& reported, uint64_t seed,
                                             int reps = 50000);

@@ -27,7 +27,7 @@ foreach(dir core nn envs data dsp dsp/thresholds baselines benchmark report)
 endforeach()
 
 # `ctest -L paper`: the sweep of the built-in grid on the profile named by DSPBENCH_PROFILE
-# (default quick), then one test per artefact that writes its table or figure data. Finished
+# (default quick), then one test per artefact that writes its table or figure data, and the report. Finished
 # cells are cached in the results directory, so a rerun only re-aggregates.
 set(_paper_results ${CMAKE_BINARY_DIR}/results/${DSPBENCH_PROFILE})
 add_test(NAME paper_sweep
@@ -38,6 +38,10 @@ foreach(_artefact baselines noise_types filter_modes demo_counts mixes filter_cu
     COMMAND dspbench report --grid paper --profile ${DSPBENCH_PROFILE} --results ${_paper_results} --only ${_artefact})
   set_tests_properties(paper_${_artefact} PROPERTIES LABELS paper FIXTURES_REQUIRED paper_results)
 endforeach()
+# The paper's tables (LaTeX, CSV), the figures, the claim check and the HTML page over all of them.
+add_test(NAME paper_report
+  COMMAND dspbench page --results ${_paper_results} --profile ${DSPBENCH_PROFILE})
+set_tests_properties(paper_report PROPERTIES LABELS paper FIXTURES_REQUIRED paper_results)
 
 # `ctest -L cluster`: a real single-node Slurm on localhost (skipped when slurm-wlm is not installed).
 add_test(NAME cluster_slurm COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:dspbench>)

@@ -56,6 +56,41 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   EXPECT_NE(table.find("DSP,NeedleReach,"), std::string::npos);
 }
 
+// The artefact CSV, the paper tables and the report page aggregate the same cell in different
+// tables under different labels; each must print the same interval.
+TEST(ResultsTable, ACellHasTheSameIntervalInEveryTable) {
+  std::string csv = kHeader;
+  for (int seed = 1; seed <= 10; ++seed)  // ten distinct scores: a bootstrap interval that moves with the stream
+    csv += "NeedleReach,dsp,100,0,none,mean,online," + std::to_string(seed) + "," + std::to_string(0.09 * seed) + ",ok,x\n";
+  const auto results = read_results(write_temp("same_interval.csv", csv));
+  TableSpec first, second;
+  first.name = "one";
+  second.name = "another";
+  TableCell cell;
+  cell.task = "NeedleReach";
+  cell.method = "dsp";
+  cell.noise = "none";
+  cell.clean = 100;
+  cell.setting = "N=100, clean";
+  cell.method_label = "DSP";
+  first.cells = {cell};
+  cell.setting = "(100,0) clean";
+  cell.method_label = "DSP (online)";
+  TableCell other_mode = cell;
+  other_mode.mode = "offline";  // matches no row
+  second.cells = {other_mode, cell};
+  const auto a = aggregate_table(first, results, {}, 7, 300);
+  const auto b = aggregate_table(second, results, {}, 7, 300);
+  ASSERT_EQ(a[0].runs, 10);
+  EXPECT_EQ(b[0].runs, 0);
+  EXPECT_EQ(a[0].ci_low, b[1].ci_low);
+  EXPECT_EQ(a[0].ci_high, b[1].ci_high);
+  EXPECT_LT(a[0].ci_low, a[0].ci_high);
+  // Another root seed gives another stream (the interval is not a constant).
+  const auto c = aggregate_table(first, results, {}, 8, 300);
+  EXPECT_TRUE(c[0].ci_low != a[0].ci_low || c[0].ci_high != a[0].ci_high);
+}
+
 TEST(ResultsTable, BadFilesAreNamed) {
   try {
     read_results("/nonexistent/results.csv");
