@@ -86,7 +86,8 @@ std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json
     }
     DSP_DEMAND(j.contains("benchmarks") && j["benchmarks"].is_array(),
                "cannot read benchmark results '" << path << "': no 'benchmarks' array (run with --benchmark_format=json)");
-    // name → (times of the repetitions, unit); the median is compared.
+    // name → (times of the repetitions, unit); the fastest repetition is compared, since load
+    // on the machine only ever adds time.
     std::map<std::string, std::pair<std::vector<double>, std::string>> out;
     for (const auto& b : j["benchmarks"]) {
       if (b.value("run_type", "iteration") == "aggregate") continue;
@@ -103,14 +104,11 @@ std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json
   for (const auto& [name, b] : base) {
     const auto it = cand.find(name);
     if (it == cand.end()) continue;
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-    };
+    auto fastest = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
     SpeedComparison s;
     s.name = name;
-    s.baseline = median(b.first);
-    s.candidate = median(it->second.first);
+    s.baseline = fastest(b.first);
+    s.candidate = fastest(it->second.first);
     s.unit = b.second;
     DSP_DEMAND(it->second.second == b.second, "benchmark '" << name << "' is timed in " << b.second << " in "
                                                             << baseline_json << " but in " << it->second.second << " in "

@@ -11,7 +11,12 @@
 #
 # Environment: DSPBENCH_NIGHTLY_BUILD (default <source>/build-nightly), DSPBENCH_NIGHTLY_ROOT
 # (default <source>/results/nightly-runs), DSPBENCH_NIGHTLY_PROFILE (default nightly),
-# DSPBENCH_NIGHTLY_JOBS (default 2), DSPBENCH_SUBMIT, DSPBENCH_SITE, DSPBENCH_CDASH_URL.
+# DSPBENCH_NIGHTLY_JOBS (default 2), DSPBENCH_NIGHTLY_ONLY (one artefact of the grid; default:
+# all), DSPBENCH_SUBMIT, DSPBENCH_SITE, DSPBENCH_CDASH_URL.
+#
+# A dry rehearsal of the whole chain in minutes (the existing build, one small artefact):
+#   DSPBENCH_NIGHTLY_BUILD=build DSPBENCH_NIGHTLY_PROFILE=smoke DSPBENCH_NIGHTLY_ONLY=needle_reach \
+#     ctest -S scripts/nightly.cmake
 cmake_minimum_required(VERSION 3.25)
 
 get_filename_component(CTEST_SOURCE_DIRECTORY "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
@@ -26,6 +31,11 @@ env_or(CTEST_BINARY_DIRECTORY DSPBENCH_NIGHTLY_BUILD "${CTEST_SOURCE_DIRECTORY}/
 env_or(_root DSPBENCH_NIGHTLY_ROOT "${CTEST_SOURCE_DIRECTORY}/results/nightly-runs")
 env_or(_profile DSPBENCH_NIGHTLY_PROFILE "nightly")
 env_or(_jobs DSPBENCH_NIGHTLY_JOBS "2")
+env_or(_only DSPBENCH_NIGHTLY_ONLY "")
+set(_only_args "")
+if(_only)
+  set(_only_args --only ${_only})
+endif()
 cmake_host_system_information(RESULT _host QUERY HOSTNAME)
 env_or(CTEST_SITE DSPBENCH_SITE "${_host}")
 set(CTEST_BUILD_NAME "debian12-gcc-release-${_profile}")
@@ -55,7 +65,7 @@ else()
   endif()
   set(_dspbench "${CTEST_BINARY_DIRECTORY}/dspbench")
   # The nightly profile (resumable: a rerun of the same run directory only re-aggregates).
-  execute_process(COMMAND "${_dspbench}" sweep --grid paper --profile ${_profile} --results "${_run}" --jobs ${_jobs}
+  execute_process(COMMAND "${_dspbench}" sweep --grid paper --profile ${_profile} --results "${_run}" --jobs ${_jobs} ${_only_args}
                   RESULT_VARIABLE _sweep OUTPUT_FILE "${_run}/sweep.log" ERROR_FILE "${_run}/sweep.err")
   if(NOT _sweep EQUAL 0)
     message(SEVERE_ERROR "nightly: sweep exited with ${_sweep} (see ${_run}/sweep.err)")

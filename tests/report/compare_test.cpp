@@ -127,6 +127,19 @@ TEST(Compare, SpeedFromGoogleBenchmarkJson) {
       EXPECT_FALSE(x.regression);
     }
   }
+  // Three repetitions, one of them slowed by load: the fastest is compared.
+  nlohmann::json reps;
+  reps["benchmarks"] = nlohmann::json::array();
+  for (double t : {300.0, 104.0, 180.0})
+    reps["benchmarks"].push_back({{"name", "BM_Stage1Step"}, {"run_name", "BM_Stage1Step"}, {"run_type", "iteration"},
+                                  {"real_time", t}, {"time_unit", "us"}});
+  reps["benchmarks"].push_back({{"name", "BM_Stage1Step_mean"}, {"run_name", "BM_Stage1Step"}, {"run_type", "aggregate"},
+                                {"real_time", 194.7}, {"time_unit", "us"}});
+  write_file_atomically(dir + "/reps.json", reps.dump());
+  const auto r = compare_benchmarks(bench("a.json", 100), dir + "/reps.json", 0.25);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_DOUBLE_EQ(r[0].candidate, 104.0);
+  EXPECT_FALSE(r[0].regression);
   write_file_atomically(dir + "/bad.json", "{\"x\": 1}");
   try {
     compare_benchmarks(dir + "/bad.json", dir + "/a.json", 0.25);
