@@ -107,15 +107,10 @@ Eigen::Isometry3d eef_pose_from_tip(const Eigen::Isometry3d& tip_pose) { return 
 BiPsmEnv::~BiPsmEnv() { destroy(); }
 
 void BiPsmEnv::destroy() {
-  if (constraint_) {
-    world_->world().removeConstraint(constraint_.get());
-    constraint_.reset();
-  }
+  grip_.clear();
   for (auto& arm : arms_) arm.reset();
   world_.reset();
   object_ = nullptr;
-  proxies_ = {nullptr, nullptr};
-  holder_ = kNoHolder;
   closing_ = {false, false};
   stalled_ = {false, false};
   stall_angle_ = {0.0, 0.0};
@@ -137,65 +132,38 @@ StepResult BiPsmEnv::reset(uint64_t seed) {
   world_ = std::make_unique<BulletWorld>();
   const psm::ArmSide sides[2] = {psm::ArmSide::kPsm1, psm::ArmSide::kPsm2};
   btCollisionShape* dot = world_->own(std::make_unique<btSphereShape>(btScalar(0.001)));
+  grip_.begin(*world_);
   for (int i = 0; i < 2; ++i) {
     arms_[i] = std::make_unique<PsmArm>(*world_, sides[i], workspace(i), rotation_mode());
     arms_[i]->reset_to_pose(start_pose(i));
     arms_[i]->command_jaw(0.0);
     start_yaw_[i] = psm::euler_xyz(arms_[i]->eef_pose().linear()).z();
-    // The grasp proxy: kinematic, no collision response, in no broadphase group.
-    proxies_[i] = world_->add_kinematic(dot, to_bt(arms_[i]->eef_pose()), 0.0);
-    world_->world().removeRigidBody(proxies_[i]);
-    proxies_[i]->setCollisionFlags(proxies_[i]->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-    world_->world().addRigidBody(proxies_[i], 0, 0);
+    grip_.add_arm(*arms_[i], dot);
   }
   Rng rng = Rng(seed).child(std::string(task_name()) + "/scene");
   object_ = build_objects(rng);
+  grip_.set_object(object_);
   prepare(rng);
   simulate(kSettleSubsteps);
   sample_goal(rng);
   return observe(state_is_finite());
 }
 
-void BiPsmEnv::update_proxies(bool teleport) {
-  for (int i = 0; i < 2; ++i) {
-    const btTransform pose = to_bt(arms_[i]->eef_pose());
-    proxies_[i]->getMotionState()->setWorldTransform(pose);
-    if (teleport) {
-      proxies_[i]->setWorldTransform(pose);
-      proxies_[i]->setInterpolationWorldTransform(pose);
-    }
-  }
-}
-
-bool BiPsmEnv::touches(int index, PsmArm::Link link, double slack) const {
-  const btCollisionObject* body = arms_[index]->collision_body(link);
-  btDispatcher* dispatcher = world_->world().getDispatcher();
-  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
-    const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
-    const bool pair = (m->getBody0() == body && m->getBody1() == object_) || (m->getBody0() == object_ && m->getBody1() == body);
-    if (!pair) continue;
-    for (int c = 0; c < m->getNumContacts(); ++c) {
-      if (m->getContactPoint(c).getDistance() <= slack) return true;
-    }
-  }
-  return false;
-}
-
 bool BiPsmEnv::jaw_touches_object(int index) const {
   DSP_DEMAND(world_ != nullptr, task_name() << ": jaw_touches_object() called before reset()");
   DSP_DEMAND(index == 0 || index == 1, task_name() << ": arm index " << index << " is not 0 (PSM1) or 1 (PSM2)");
   // The holder's links do not collide with the object (see the header): it holds it by definition.
-  if (holder_ == index) return true;
-  return touches(index, PsmArm::kJaw1, kTouchSlack) || touches(index, PsmArm::kJaw2, kTouchSlack);
+  if (grip_.holder() == index) return true;
+  return grip_.touches(index, PsmArm::kJaw1, kTouchSlack) || grip_.touches(index, PsmArm::kJaw2, kTouchSlack);
 }
 
 void BiPsmEnv::jaw_stall() {
   for (int i = 0; i < 2; ++i) {
     // The holder's jaws no longer collide with the object and stay at their stall angle.
-    if (!closing_[i] || holder_ == i) continue;
-    const bool jaw1 = touches(i, PsmArm::kJaw1, 0.0);
-    const bool jaw2 = touches(i, PsmArm::kJaw2, 0.0);
-    if (holder_ != kNoHolder) {
+    if (!closing_[i] || grip_.holder() == i) continue;
+    const bool jaw1 = grip_.touches(i, PsmArm::kJaw1, 0.0);
+    const bool jaw2 = grip_.touches(i, PsmArm::kJaw2, 0.0);
+    if (grip_.holder() != PsmGrip::kNobody) {
       // The other arm holds the object rigidly: a kinematic jaw cannot push it aside as it pushes a
       // free object, so the receiver's jaws stall at their first contact (the 2 N motor stalls too)
       // instead of closing into it.
@@ -207,7 +175,7 @@ void BiPsmEnv::jaw_stall() {
       // Activate at once (a kinematic jaw would kick the light object away).
       attach(i);
     } else if (stalled_[i]) {
-      if (touches(i, PsmArm::kJaw1, kTouchSlack) || touches(i, PsmArm::kJaw2, kTouchSlack)) {
+      if (grip_.touches(i, PsmArm::kJaw1, kTouchSlack) || grip_.touches(i, PsmArm::kJaw2, kTouchSlack)) {
         // Hand-over: the receiver resting on the object takes it over at the first substep after the
         // giver let go (see the header).
         attach(i);
@@ -228,7 +196,7 @@ void BiPsmEnv::stall(int index) {
 void BiPsmEnv::simulate(int substeps) {
   for (int s = 0; s < substeps; ++s) {
     for (auto& arm : arms_) arm->substep();
-    update_proxies(false);
+    grip_.move_proxies(false);
     world_->step();
     jaw_stall();
   }
@@ -240,7 +208,7 @@ void BiPsmEnv::settle(int substeps) {
 }
 
 void BiPsmEnv::open_jaw(int index, double angle) {
-  if (holder_ == index) release();
+  if (grip_.holder() == index) release();
   closing_[index] = false;
   stalled_[index] = false;
   arms_[index]->command_jaw(angle);
@@ -248,47 +216,21 @@ void BiPsmEnv::open_jaw(int index, double angle) {
 
 void BiPsmEnv::close_jaw(int index) {
   closing_[index] = true;
-  if (holder_ != index) arms_[index]->command_jaw(0.0);
+  if (grip_.holder() != index) arms_[index]->command_jaw(0.0);
 }
 
 void BiPsmEnv::attach(int index) {
-  holder_ = index;
   if (!stalled_[index]) {
     // Activated from contacts within the slack before the jaws stalled: hold them where they are.
     stalled_[index] = true;
     stall_angle_[index] = arms_[index]->jaw_angle();
   }
-  const btTransform in_proxy = to_bt(arms_[index]->eef_pose()).inverse() * object_->getWorldTransform();
-  // A held object is alone in its simulation island and would fall asleep in the air.
-  object_->forceActivationState(DISABLE_DEACTIVATION);
-  constraint_ = std::make_unique<btFixedConstraint>(*proxies_[index], *object_, in_proxy, btTransform::getIdentity());
-  world_->world().addConstraint(constraint_.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
-  set_link_collisions(index, false);
-}
-
-void BiPsmEnv::set_link_collisions(int index, bool enabled) {
-  for (int i = 0; i < PsmArm::kNumCollisionLinks; ++i) {
-    btRigidBody* link = arms_[index]->collision_body(PsmArm::Link(i));
-    link->setIgnoreCollisionCheck(object_, !enabled);
-    object_->setIgnoreCollisionCheck(link, !enabled);
-  }
-  if (!enabled) {
-    // Stale jaw-object manifolds would still be solved; the other pairs are rebuilt next pass.
-    world_->world().getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(object_->getBroadphaseHandle(),
-                                                                                   world_->world().getDispatcher());
-  }
+  grip_.attach(index);
 }
 
 void BiPsmEnv::release() {
-  if (constraint_) {
-    world_->world().removeConstraint(constraint_.get());
-    constraint_.reset();
-    set_link_collisions(holder_, true);
-    object_->forceActivationState(ACTIVE_TAG);
-    object_->activate(true);
-  }
-  if (holder_ != kNoHolder) stalled_[holder_] = false;
-  holder_ = kNoHolder;
+  if (grip_.holder() != PsmGrip::kNobody) stalled_[grip_.holder()] = false;
+  grip_.release();
 }
 
 StepResult BiPsmEnv::step(const VecD& action) {
@@ -305,24 +247,24 @@ StepResult BiPsmEnv::step(const VecD& action) {
     arms_[i]->apply_action(arm_action);
     closing_[i] = arm_action[4] < 0;
     if (closing_[i]) {
-      const bool jaw1 = touches(i, PsmArm::kJaw1, kTouchSlack);
-      const bool jaw2 = touches(i, PsmArm::kJaw2, kTouchSlack);
+      const bool jaw1 = grip_.touches(i, PsmArm::kJaw1, kTouchSlack);
+      const bool jaw2 = grip_.touches(i, PsmArm::kJaw2, kTouchSlack);
       // SurRoL's activation (both jaws touch), or the hand-over of a receiver resting on the object.
-      if (holder_ == kNoHolder && ((jaw1 && jaw2) || (stalled_[i] && (jaw1 || jaw2)))) attach(i);
+      if (grip_.holder() == PsmGrip::kNobody && ((jaw1 && jaw2) || (stalled_[i] && (jaw1 || jaw2)))) attach(i);
       // Jaws that stalled on the object (held or not) keep pressing at that angle, as the 2 N motor
       // does; re-closing from there each step would creep into the object.
-      const bool resting = holder_ == i || (stalled_[i] && (jaw1 || jaw2));
+      const bool resting = grip_.holder() == i || (stalled_[i] && (jaw1 || jaw2));
       if (resting) {
         arms_[i]->command_jaw(stall_angle_[i]);
       } else {
         stalled_[i] = false;
       }
     } else {
-      if (holder_ == i) release();
+      if (grip_.holder() == i) release();
       stalled_[i] = false;
     }
   }
-  update_proxies(false);
+  grip_.move_proxies(false);
   simulate(kSubstepsPerStep);
   return observe(state_is_finite());
 }
@@ -330,13 +272,7 @@ StepResult BiPsmEnv::step(const VecD& action) {
 void BiPsmEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": set_object_pose() called before reset()");
   release();
-  const btTransform pose = to_bt(com_pose);
-  object_->setWorldTransform(pose);
-  object_->setInterpolationWorldTransform(pose);
-  object_->getMotionState()->setWorldTransform(pose);
-  object_->setLinearVelocity(btVector3(0, 0, 0));
-  object_->setAngularVelocity(btVector3(0, 0, 0));
-  object_->activate(true);
+  place_body_at_rest(*object_, to_bt(com_pose));
 }
 
 double BiPsmEnv::aligned_yaw(double object_yaw, int index) const {
@@ -347,16 +283,7 @@ double BiPsmEnv::aligned_yaw(double object_yaw, int index) const {
 }
 
 bool BiPsmEnv::state_is_finite() const {
-  const btTransform& t = object_->getWorldTransform();
-  const btQuaternion q = t.getRotation();
-  const btVector3& p = t.getOrigin();
-  const btVector3& v = object_->getLinearVelocity();
-  const btVector3& w = object_->getAngularVelocity();
-  for (double value : {double(p.x()), double(p.y()), double(p.z()), double(q.x()), double(q.y()), double(q.z()),
-                       double(q.w()), double(v.x()), double(v.y()), double(v.z()), double(w.x()), double(w.y()),
-                       double(w.z())}) {
-    if (!std::isfinite(value)) return false;
-  }
+  if (!body_state_finite(*object_)) return false;
   for (const auto& arm : arms_) {
     for (double value : arm->joints()) {
       if (!std::isfinite(value)) return false;
@@ -408,15 +335,10 @@ std::vector<double> BiPsmEnv::state_vector() const {
   std::vector<double> out;
   out.reserve(80);
   for (const auto& arm : arms_) arm->append_state(out);
-  const btTransform& t = object_->getWorldTransform();
-  const btQuaternion q = t.getRotation();
-  for (const btVector3& v : {t.getOrigin(), object_->getLinearVelocity(), object_->getAngularVelocity()}) {
-    out.insert(out.end(), {double(v.x()), double(v.y()), double(v.z())});
-  }
-  out.insert(out.end(), {double(q.x()), double(q.y()), double(q.z()), double(q.w())});
+  append_body_state(*object_, out);
   out.insert(out.end(), goal_.data(), goal_.data() + 3);
-  out.push_back(double(holder_));
-  out.push_back(constraint_ ? 1.0 : 0.0);
+  out.push_back(double(grip_.holder()));
+  out.push_back(grip_.attached() ? 1.0 : 0.0);
   for (int i = 0; i < 2; ++i) {
     out.push_back(stalled_[i] ? 1.0 : 0.0);
     out.push_back(stall_angle_[i]);

@@ -36,6 +36,7 @@
 #include "envs/bullet_world.hpp"
 #include "envs/env.hpp"
 #include "envs/psm_arm.hpp"
+#include "envs/psm_grip.hpp"
 
 namespace dspbench {
 
@@ -63,7 +64,7 @@ class BiPsmEnv : public Env {
   static constexpr int kObsDim = 35;
   static constexpr int kGoalDim = 3;
   static constexpr int kActDim = 10;
-  static constexpr int kNoHolder = -1;
+  static constexpr int kNoHolder = PsmGrip::kNobody;
   static constexpr double kTouchSlack = 0.002;  // world units, activation contact slack
 
   ~BiPsmEnv() override;
@@ -82,8 +83,8 @@ class BiPsmEnv : public Env {
   virtual Eigen::Vector3d achieved_goal() const = 0;
   Eigen::Vector3d goal() const { return goal_; }
   // The arm holding the object (0, 1) or kNoHolder.
-  int holder() const { return holder_; }
-  bool grasp_attached() const { return constraint_ != nullptr; }
+  int holder() const { return grip_.holder(); }
+  bool grasp_attached() const { return grip_.attached(); }
   // Whether a jaw of arm `index` touches the object (within kTouchSlack) after the last substep;
   // always true for the holder, whose links no longer collide with it.
   bool jaw_touches_object(int index) const;
@@ -129,17 +130,12 @@ class BiPsmEnv : public Env {
   void destroy();
   void jaw_stall();
   void stall(int index);
-  void update_proxies(bool teleport);
-  bool touches(int index, PsmArm::Link link, double slack) const;
   void attach(int index);
   void release();
-  void set_link_collisions(int index, bool enabled);
   bool state_is_finite() const;
   StepResult observe(bool finite) const;
 
-  std::array<btRigidBody*, 2> proxies_{};  // collision-free kinematic bodies at each EEF (link 5)
-  std::unique_ptr<btTypedConstraint> constraint_;
-  int holder_ = kNoHolder;
+  PsmGrip grip_;
   std::array<bool, 2> closing_{false, false};  // the arm's jaw command of the current step is "close"
   std::array<bool, 2> stalled_{false, false};  // the closing jaws stalled on the object
   std::array<double, 2> stall_angle_{0.0, 0.0};

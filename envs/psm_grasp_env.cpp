@@ -129,14 +129,10 @@ std::vector<GraspWaypoint> with_missed_grasp(const std::vector<GraspWaypoint>& c
 PsmGraspEnv::~PsmGraspEnv() { destroy(); }
 
 void PsmGraspEnv::destroy() {
-  if (constraint_) {
-    world_->world().removeConstraint(constraint_.get());
-    constraint_.reset();
-  }
+  grip_.clear();
   arm_.reset();
   world_.reset();
   object_ = nullptr;
-  proxy_ = nullptr;
   activated_ = false;
   closing_ = false;
   stall_angle_ = 0.0;
@@ -163,15 +159,12 @@ StepResult PsmGraspEnv::reset(uint64_t seed) {
   arm_->command_jaw(0.0);
   start_yaw_ = 90 * psm::kDeg;
 
-  // The grasp proxy: kinematic, no collision response, in no broadphase group.
-  btCollisionShape* dot = world_->own(std::make_unique<btSphereShape>(btScalar(0.001)));
-  proxy_ = world_->add_kinematic(dot, to_bt(arm_->eef_pose()), 0.0);
-  world_->world().removeRigidBody(proxy_);
-  proxy_->setCollisionFlags(proxy_->getCollisionFlags() | btCollisionObject::CF_NO_CONTACT_RESPONSE);
-  world_->world().addRigidBody(proxy_, 0, 0);
+  grip_.begin(*world_);
+  grip_.add_arm(*arm_, world_->own(std::make_unique<btSphereShape>(btScalar(0.001))));
 
   Rng rng = Rng(seed).child(std::string(task_name()) + "/scene");
   object_ = build_objects(rng);
+  grip_.set_object(object_);
   // A resting object may sleep (as in PyBullet); kinematic jaw contacts wake it, and attach,
   // release and teleports wake it explicitly.
   simulate(kSettleSubsteps);
@@ -179,39 +172,16 @@ StepResult PsmGraspEnv::reset(uint64_t seed) {
   return observe(state_is_finite());
 }
 
-void PsmGraspEnv::update_proxy(bool teleport) {
-  const btTransform pose = to_bt(arm_->eef_pose());
-  proxy_->getMotionState()->setWorldTransform(pose);
-  if (teleport) {
-    proxy_->setWorldTransform(pose);
-    proxy_->setInterpolationWorldTransform(pose);
-  }
-}
-
-bool PsmGraspEnv::touches(PsmArm::Link link, double slack) const {
-  const btCollisionObject* body = arm_->collision_body(link);
-  btDispatcher* dispatcher = world_->world().getDispatcher();
-  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
-    const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
-    const bool pair = (m->getBody0() == body && m->getBody1() == object_) || (m->getBody0() == object_ && m->getBody1() == body);
-    if (!pair) continue;
-    for (int c = 0; c < m->getNumContacts(); ++c) {
-      if (m->getContactPoint(c).getDistance() <= slack) return true;
-    }
-  }
-  return false;
-}
-
 void PsmGraspEnv::jaw_stall() {
   // Emulates the 2 N jaw motor: a closing jaw stops where both jaws touch the object.
-  if (closing_ && touches(PsmArm::kJaw1, 0.0) && touches(PsmArm::kJaw2, 0.0)) {
+  if (closing_ && grip_.touches(0, PsmArm::kJaw1, 0.0) && grip_.touches(0, PsmArm::kJaw2, 0.0)) {
     stall_angle_ = arm_->jaw_angle();
     arm_->command_jaw(stall_angle_);
     // Activate at once: a kinematic jaw kicks the light object away within a few substeps, so
     // the grasp cannot wait for the next step's contact test as SurRoL's does.
     if (!activated_) {
       activated_ = true;
-      attach();
+      grip_.attach(0);
     }
   }
 }
@@ -219,7 +189,7 @@ void PsmGraspEnv::jaw_stall() {
 void PsmGraspEnv::simulate(int substeps) {
   for (int i = 0; i < substeps; ++i) {
     arm_->substep();
-    update_proxy(false);
+    grip_.move_proxies(false);
     world_->step();
     jaw_stall();
   }
@@ -230,39 +200,8 @@ void PsmGraspEnv::settle(int substeps) {
   simulate(substeps);
 }
 
-void PsmGraspEnv::attach() {
-  const btTransform proxy_pose = to_bt(arm_->eef_pose());
-  const btTransform in_proxy = proxy_pose.inverse() * object_->getWorldTransform();
-  // A held object is alone in its simulation island (kinematic bodies do not join islands), so
-  // Bullet would put it to sleep after 2 s of slow motion and it would hang in the air.
-  object_->forceActivationState(DISABLE_DEACTIVATION);
-  constraint_ = std::make_unique<btFixedConstraint>(*proxy_, *object_, in_proxy, btTransform::getIdentity());
-  world_->world().addConstraint(constraint_.get(), /*disableCollisionsBetweenLinkedBodies=*/true);
-  set_link_collisions(false);
-}
-
-void PsmGraspEnv::set_link_collisions(bool enabled) {
-  for (int i = 0; i < PsmArm::kNumCollisionLinks; ++i) {
-    btRigidBody* link = arm_->collision_body(PsmArm::Link(i));
-    link->setIgnoreCollisionCheck(object_, !enabled);
-    object_->setIgnoreCollisionCheck(link, !enabled);
-  }
-  if (!enabled) {
-    // Drop the existing jaw-object manifolds too (their stale points would still be solved); the
-    // object's other pairs get fresh algorithms at the next collision pass, before the solver.
-    world_->world().getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(object_->getBroadphaseHandle(),
-                                                                                   world_->world().getDispatcher());
-  }
-}
-
 void PsmGraspEnv::release() {
-  if (constraint_) {
-    world_->world().removeConstraint(constraint_.get());
-    constraint_.reset();
-    set_link_collisions(true);
-    object_->forceActivationState(ACTIVE_TAG);
-    object_->activate(true);
-  }
+  grip_.release();
   activated_ = false;
 }
 
@@ -277,9 +216,9 @@ StepResult PsmGraspEnv::step(const VecD& action) {
   if (!rotation_enabled()) a[3] = 0.0;
   // _set_action: grasp activation from the previous step's contacts, or release.
   if (a[4] < 0) {
-    if (!activated_ && touches(PsmArm::kJaw1, kTouchSlack) && touches(PsmArm::kJaw2, kTouchSlack)) {
+    if (!activated_ && grip_.touches(0, PsmArm::kJaw1, kTouchSlack) && grip_.touches(0, PsmArm::kJaw2, kTouchSlack)) {
       activated_ = true;
-      attach();  // see the header: attached at activation, not at the lift condition
+      grip_.attach(0);  // see the header: attached at activation, not at the lift condition
     }
   } else if (activated_) {
     release();
@@ -287,8 +226,8 @@ StepResult PsmGraspEnv::step(const VecD& action) {
   arm_->apply_action(a);
   closing_ = a[4] < 0;
   // A held object keeps the jaws at the angle where they stalled on it.
-  if (constraint_ && closing_) arm_->command_jaw(stall_angle_);
-  update_proxy(false);
+  if (grip_.attached() && closing_) arm_->command_jaw(stall_angle_);
+  grip_.move_proxies(false);
   simulate(kSubstepsPerStep);
   // SurRoL's _step_callback auto-release (neither jaw touches the object) has no counterpart: the
   // held object does not collide with the arm (see the header) and cannot slip.
@@ -302,13 +241,7 @@ bool PsmGraspEnv::success() const { return task_success(); }
 void PsmGraspEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": set_object_pose() called before reset()");
   release();
-  const btTransform pose = to_bt(com_pose);
-  object_->setWorldTransform(pose);
-  object_->setInterpolationWorldTransform(pose);
-  object_->getMotionState()->setWorldTransform(pose);
-  object_->setLinearVelocity(btVector3(0, 0, 0));
-  object_->setAngularVelocity(btVector3(0, 0, 0));
-  object_->activate(true);
+  place_body_at_rest(*object_, to_bt(com_pose));
 }
 
 double PsmGraspEnv::aligned_yaw(double object_yaw) const {
@@ -318,16 +251,7 @@ double PsmGraspEnv::aligned_yaw(double object_yaw) const {
 }
 
 bool PsmGraspEnv::state_is_finite() const {
-  const btTransform& t = object_->getWorldTransform();
-  const btQuaternion q = t.getRotation();
-  const btVector3& p = t.getOrigin();
-  const btVector3& v = object_->getLinearVelocity();
-  const btVector3& w = object_->getAngularVelocity();
-  for (double value : {double(p.x()), double(p.y()), double(p.z()), double(q.x()), double(q.y()), double(q.z()),
-                       double(q.w()), double(v.x()), double(v.y()), double(v.z()), double(w.x()), double(w.y()),
-                       double(w.z())}) {
-    if (!std::isfinite(value)) return false;
-  }
+  if (!body_state_finite(*object_)) return false;
   for (double value : arm_->joints()) {
     if (!std::isfinite(value)) return false;
   }
@@ -371,15 +295,10 @@ std::vector<double> PsmGraspEnv::state_vector() const {
   std::vector<double> out;
   out.reserve(48);
   arm_->append_state(out);
-  const btTransform& t = object_->getWorldTransform();
-  const btQuaternion q = t.getRotation();
-  for (const btVector3& v : {t.getOrigin(), object_->getLinearVelocity(), object_->getAngularVelocity()}) {
-    out.insert(out.end(), {double(v.x()), double(v.y()), double(v.z())});
-  }
-  out.insert(out.end(), {double(q.x()), double(q.y()), double(q.z()), double(q.w())});
+  append_body_state(*object_, out);
   out.insert(out.end(), goal_.data(), goal_.data() + 3);
   out.push_back(activated_ ? 1.0 : 0.0);
-  out.push_back(constraint_ ? 1.0 : 0.0);
+  out.push_back(grip_.attached() ? 1.0 : 0.0);
   out.push_back(stall_angle_);
   return out;
 }

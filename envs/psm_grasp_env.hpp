@@ -33,6 +33,7 @@
 #include "envs/bullet_world.hpp"
 #include "envs/env.hpp"
 #include "envs/psm_arm.hpp"
+#include "envs/psm_grip.hpp"
 
 namespace dspbench {
 
@@ -76,7 +77,7 @@ class PsmGraspEnv : public Env {
   virtual Eigen::Vector3d achieved_goal() const = 0;
   Eigen::Vector3d goal() const { return goal_; }
   bool grasp_activated() const { return activated_; }
-  bool grasp_attached() const { return constraint_ != nullptr; }
+  bool grasp_attached() const { return grip_.attached(); }
   // The task's SurRoL lift condition at this moment (§3.6 step 2).
   bool lifted() const;
   bool success() const;
@@ -121,16 +122,11 @@ class PsmGraspEnv : public Env {
   void destroy();
   void simulate(int substeps);
   void jaw_stall();
-  void update_proxy(bool teleport);
-  bool touches(PsmArm::Link link, double slack) const;
-  void attach();
   void release();
-  void set_link_collisions(bool enabled);
   bool state_is_finite() const;
   StepResult observe(bool finite) const;
 
-  btRigidBody* proxy_ = nullptr;  // collision-free kinematic body at the EEF (link 5)
-  std::unique_ptr<btTypedConstraint> constraint_;
+  PsmGrip grip_;
   bool activated_ = false;
   bool closing_ = false;  // the jaw command of the current step is "close"
   double stall_angle_ = 0.0;  // jaw angle at which the closing jaws last stalled on the object

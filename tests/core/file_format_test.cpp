@@ -9,6 +9,7 @@
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
+#include "tests/error_text.hpp"
 
 namespace dspbench {
 namespace {
@@ -17,15 +18,6 @@ std::string temp_path(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / "dspbench_file_format";
   std::filesystem::create_directories(dir);
   return (dir / name).string();
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
 }
 
 TEST(FileFormat, HeaderStyleFollowsTheExtension) {
@@ -49,7 +41,7 @@ TEST(FileFormat, RoundTripAndEveryDamageIsNamed) {
 
   auto fails = [&](const std::string& content, const std::string& kind, const std::string& expected) {
     write_file_atomically(path, content);
-    const std::string message = error_of([&] { file_format::read_sealed(path, kind); });
+    const std::string message = testing::error_text([&] { file_format::read_sealed(path, kind); });
     EXPECT_NE(message.find(path), std::string::npos) << message;
     EXPECT_NE(message.find(expected), std::string::npos) << message;
   };
@@ -70,9 +62,9 @@ TEST(FileFormat, RoundTripAndEveryDamageIsNamed) {
   fails(unknown, "", "unknown kind 'weights'");
   fails("# dspbench results v1 fnv1a64=xyz\n", "results", "malformed checksum");
   fails("# dspbench results version1 fnv1a64=0000000000000000\n", "results", "malformed format version");
-  EXPECT_NE(error_of([&] { file_format::read_sealed(temp_path("missing.csv"), "results"); }).find("no such file"),
+  EXPECT_NE(testing::error_text([&] { file_format::read_sealed(temp_path("missing.csv"), "results"); }).find("no such file"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { file_format::read_sealed(std::filesystem::temp_directory_path().string(), "results"); })
+  EXPECT_NE(testing::error_text([&] { file_format::read_sealed(std::filesystem::temp_directory_path().string(), "results"); })
                 .find("is a directory"),
             std::string::npos);
 }
@@ -85,7 +77,7 @@ TEST(FileFormat, UserInputsNeedNoHeaderButAreCheckedWhenTheyHaveOne) {
   EXPECT_EQ(file_format::unseal_input(sealed, "s.csv", &lines), "method,task\n");
   EXPECT_EQ(lines, 1);
   EXPECT_THROW(file_format::unseal_input(sealed.substr(0, sealed.size() - 2), "s.csv"), Error);
-  EXPECT_NE(error_of([] { file_format::unseal_input(" \n", "s.csv"); }).find("'s.csv' is empty"), std::string::npos);
+  EXPECT_NE(testing::error_text([] { file_format::unseal_input(" \n", "s.csv"); }).find("'s.csv' is empty"), std::string::npos);
   // A comment that merely starts with '#' is a user's, not ours.
   EXPECT_EQ(file_format::unseal_input("# my notes\n1\n", "e.txt"), "# my notes\n1\n");
 }
@@ -130,17 +122,17 @@ TEST(DatasetFile, RoundTripsBitIdenticalAndRefusesMoreEpisodesThanItHolds) {
   const Dataset first = first_episodes(back.perturbed, 2, "--perturbed", path);
   EXPECT_EQ(first.size(), 6);
   EXPECT_EQ(first.episodes, 2);
-  EXPECT_NE(error_of([&] { first_episodes(back.clean, 3, "--clean", path); })
+  EXPECT_NE(testing::error_text([&] { first_episodes(back.clean, 3, "--clean", path); })
                 .find("--clean 3 asks more episodes than dataset '" + path + "' holds (2)"),
             std::string::npos);
   // Damage is named; content errors carry the line.
   const std::string text = read_file(path);
   write_file_atomically(path, text.substr(0, text.size() / 2));
-  EXPECT_NE(error_of([&] { read_dataset_file(path); }).find("truncated or corrupt"), std::string::npos);
+  EXPECT_NE(testing::error_text([&] { read_dataset_file(path); }).find("truncated or corrupt"), std::string::npos);
   std::string body = dataset_file_body(file);
   body.replace(body.find("clean,1,0,"), 10, "clean,7,0,");
   write_file_atomically(path, file_format::seal("dataset", body, path));
-  EXPECT_NE(error_of([&] { read_dataset_file(path); }).find(path + ":"), std::string::npos);
+  EXPECT_NE(testing::error_text([&] { read_dataset_file(path); }).find(path + ":"), std::string::npos);
 }
 
 }  // namespace

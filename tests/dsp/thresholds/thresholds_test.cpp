@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
+#include "tests/error_text.hpp"
 
 namespace dspbench::thresholds {
 namespace {
@@ -17,15 +18,6 @@ std::vector<double> exp_of(const std::vector<double>& logs) {
   std::vector<double> out;
   for (double x : logs) out.push_back(std::exp(x));
   return out;
-}
-
-std::string error_text(auto&& call) {
-  try {
-    call();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
 }
 
 TEST(Thresholds, MeanStrictLooseExactly) {
@@ -110,7 +102,7 @@ TEST(Thresholds, DegenerateInputs) {
     const double cut = compute_threshold(name, same);
     EXPECT_DOUBLE_EQ(cut, 0.1) << name;
     EXPECT_TRUE(keeps(0.1, cut)) << name;
-    const std::string empty = error_text([&] { compute_threshold(name, std::vector<double>{}); });
+    const std::string empty = testing::error_text([&] { compute_threshold(name, std::vector<double>{}); });
     EXPECT_NE(empty.find("needs at least one error value"), std::string::npos) << empty;
     // Two distinct values give a finite cut that keeps the smaller one.
     const double two = compute_threshold(name, std::vector<double>{1e-4, 1e-2});
@@ -134,7 +126,7 @@ TEST(Thresholds, MostlyEqualBatchStillSplits) {
 
 TEST(Thresholds, LogSpaceRejectsNonPositive) {
   const std::vector<double> e = {0.1, 0.0, 0.3};
-  const std::string text = error_text([&] { compute_threshold("otsu", e); });
+  const std::string text = testing::error_text([&] { compute_threshold("otsu", e); });
   EXPECT_NE(text.find("threshold 'otsu' works on log(error)"), std::string::npos) << text;
   EXPECT_NE(text.find("error #1 is 0"), std::string::npos) << text;
   EXPECT_THROW(gmm_threshold(std::vector<double>{-1.0, 1.0}), Error);
@@ -144,11 +136,11 @@ TEST(Thresholds, LogSpaceRejectsNonPositive) {
 }
 
 TEST(Thresholds, UnknownNameSuggestsNearest) {
-  const std::string text = error_text([] { find_threshold("otsuu"); });
+  const std::string text = testing::error_text([] { find_threshold("otsuu"); });
   EXPECT_NE(text.find("unknown threshold 'otsuu'"), std::string::npos) << text;
   EXPECT_NE(text.find("did you mean 'otsu'"), std::string::npos) << text;
   EXPECT_NE(text.find("kmeans"), std::string::npos) << text;
-  const std::string other = error_text([] { compute_threshold("k-means", std::vector<double>{1}); });
+  const std::string other = testing::error_text([] { compute_threshold("k-means", std::vector<double>{1}); });
   EXPECT_NE(other.find("did you mean 'kmeans'"), std::string::npos) << other;
 }
 
