@@ -141,6 +141,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("demo_perturbed_transitions", std::to_string(demos.perturbed.size()));
   c.emplace_back("demo_perturbed_labelled", std::to_string(demos.perturbed.perturbed_count()));
   c.emplace_back("demo_perturbed_episode_success", fixed(demos.perturbed_success_rate, 4));
+  c.emplace_back("demo_non_finite_episodes", std::to_string(demos.non_finite_episodes));
   c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
   c.emplace_back("wall_seconds", fixed(wall, 2));
   c.emplace_back("config_hash", cell_key(config, profile));

@@ -5,6 +5,7 @@
 //   dsp.actions               the actions stage 2 samples to score its batch at that stage-2 step
 //   eval.actions              the policy's actions at that evaluation time step
 //   eval.physics              episode 0's physics state at that evaluation time step
+//   demo.physics              perturbed demonstration 0's physics state at that time step
 // Unset (always, outside tests) it costs one getenv per call site and changes nothing.
 #pragma once
 

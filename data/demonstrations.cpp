@@ -1,9 +1,11 @@
 #include "data/demonstrations.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/parallel.hpp"
 #include "core/provenance.hpp"
 #include "core/rng.hpp"
@@ -19,13 +21,17 @@ struct Episode {
   std::vector<uint8_t> perturbed;
   bool success_any = false;
   bool success_final = false;
+  int non_finite_step = 0;  // 1-based step at which the physics turned non-finite, 0 if never
 };
 
 VecD clipped(const VecD& a) { return a.cwiseMax(-1.0).cwiseMin(1.0); }
 
 // One rollout of the expert. Action noise (if any) is added on `noisy_steps` only; the executed
-// (noisy, clipped) action is recorded, so later observations follow from it.
-Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNoise* noise, double share) {
+// (noisy, clipped) action is recorded, so later observations follow from it. An episode whose
+// physics turns non-finite ends with the transition that led there. `fault_at` is the test hook
+// of core/fault.hpp (-1: none).
+Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNoise* noise, double share,
+                 int fault_at = -1) {
   const TaskSpec& spec = env.spec();
   Rng rng(derive_seed(env_seed, "episode"));
   StepResult state = env.reset(env_seed);
@@ -61,7 +67,14 @@ Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNois
     ep.perturbed[t] = deviates ? 1 : 0;
     for (int j = 0; j < spec.act_dim; ++j) ep.actions(t, j) = static_cast<float>(action[j]);
     state = env.step(action);
-    if (!state.finite) break;
+    if (t + 1 == fault_at) state.finite = false;
+    if (!state.finite) {
+      ep.non_finite_step = t + 1;
+      ep.inputs.conservativeResize(t + 1, Eigen::NoChange);
+      ep.actions.conservativeResize(t + 1, Eigen::NoChange);
+      ep.perturbed.resize(t + 1);
+      break;
+    }
     ep.success_any = ep.success_any || state.success;
     ep.success_final = state.success;
   }
@@ -132,6 +145,11 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
     });
     for (auto& e : batch) {
       ++attempts;
+      if (e.non_finite_step) {
+        ++out.non_finite_episodes;
+        std::fprintf(stderr, "dspbench: %s clean demonstration attempt %d: the physics state turned non-finite at step "
+                     "%d; the attempt is dropped\n", spec.name.c_str(), attempts, e.non_finite_step);
+      }
       if (e.success_any) kept.push_back(std::move(e));
       if (static_cast<int>(kept.size()) == o.clean_episodes) break;
     }
@@ -141,13 +159,20 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
 
   std::vector<Episode> noisy(o.perturbed_episodes);
   if (o.perturbed_episodes > 0) {
+    const int fault_physics = fault_step("demo.physics");  // test hook (core/fault.hpp); -1 in real runs
     const ActionNoise noise = trajectory ? ActionNoise{} : make_action_noise(o.noise);
     const int type = trajectory_type(o.noise);
     parallel_for(o.perturbed_episodes, o.threads, [&](int i) {
       auto env = make_env(o.task);
       noisy[i] = roll_out(*env, episode_seed(o.seed, "demo.perturbed", i), type, trajectory ? nullptr : &noise,
-                          o.perturb_share);
+                          o.perturb_share, i == 0 ? fault_physics : -1);
     });
+    for (int i = 0; i < o.perturbed_episodes; ++i)
+      if (noisy[i].non_finite_step) {
+        ++out.non_finite_episodes;
+        std::fprintf(stderr, "dspbench: %s perturbed demonstration %d: the physics state turned non-finite at step %d; "
+                     "the episode is kept up to that step\n", spec.name.c_str(), i, noisy[i].non_finite_step);
+      }
     int successes = 0;
     for (const auto& e : noisy) successes += e.success_final ? 1 : 0;
     out.perturbed_success_rate = double(successes) / o.perturbed_episodes;

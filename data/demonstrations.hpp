@@ -25,6 +25,7 @@ struct DemoSet {
   Dataset clean;       // D: successful clean-expert episodes
   Dataset perturbed;   // D̃: perturbed episodes, kept whatever their outcome
   int clean_attempts = 0;
+  int non_finite_episodes = 0;  // clean attempts and perturbed episodes whose physics turned non-finite (logged)
   double perturbed_success_rate = 0;  // share of D̃ episodes successful at their final step
 };
 

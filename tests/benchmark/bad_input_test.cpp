@@ -18,6 +18,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "envs/env.hpp"
 #include "tests/benchmark/command.hpp"
 
 namespace dspbench {
@@ -389,6 +390,29 @@ TEST(Divergence, EveryNonFinitePathFailsItsCellWithTheStepAndCause) {
   const auto row = row_of(out);
   EXPECT_EQ(row.at("status"), "ok");
   EXPECT_EQ(row.at("non_finite_episodes"), "1");
+}
+
+// A demonstration whose physics turns non-finite is logged and cut at that step: its rows before
+// it are kept (perturbed) and nothing after it reaches the dataset.
+TEST(Divergence, ADemonstrationWithNonFinitePhysicsIsCutAndCounted) {
+  const std::string dir = temp_dir("demo_physics");
+  const std::string args = "train --task NeedleReach --method bc --clean 2 --perturbed 2 --noise gaussian" + kProfile;
+  const CommandResult r = run(args + " --out " + dir + "/cut.csv", "DSPBENCH_FAULT=demo.physics@10");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("NeedleReach perturbed demonstration 0: the physics state turned non-finite at step 10; the "
+                       "episode is kept up to that step"),
+            std::string::npos)
+      << r.out;
+  const auto cut = row_of(dir + "/cut.csv");
+  EXPECT_EQ(cut.at("status"), "ok");
+  EXPECT_EQ(cut.at("demo_non_finite_episodes"), "1");
+  const CommandResult whole = run(args + " --out " + dir + "/whole.csv");
+  ASSERT_EQ(whole.exit_code, 0) << whole.out;
+  const auto full = row_of(dir + "/whole.csv");
+  EXPECT_EQ(full.at("demo_non_finite_episodes"), "0");
+  const int horizon = task_spec("NeedleReach").horizon;
+  EXPECT_EQ(std::stoi(full.at("demo_perturbed_transitions")), 2 * horizon);
+  EXPECT_EQ(std::stoi(cut.at("demo_perturbed_transitions")), horizon + 10);
 }
 
 TEST(Divergence, ASweepKeepsFailedCellsAsZerosAndTheReportSaysSo) {
