@@ -4,6 +4,7 @@
 // policy (offline).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 
@@ -147,7 +148,14 @@ class DiffusionStabilizer : public Method {
         kept_source.push_back(data.from_perturbed[i]);
         ++r;
       }
-      DSP_DEMAND(kept_inputs.rows() > 0, "dsp offline: the filter dropped every transition");
+      if (kept_inputs.rows() == 0) {
+        // γ lies below every error (μ̂ − σ̂ does when the errors are heavy-tailed): stage 2 has nothing
+        // to learn from, so the stage-1 policy is the result, as online mode skips an all-dropped batch.
+        std::fprintf(stderr, "dspbench: dsp offline: threshold %s = %g keeps no transition; stage 2 is skipped and the "
+                     "stage-1 policy is evaluated\n", filter.threshold.c_str(), outcome.final_filter.threshold);
+        outcome.options.emplace_back("dsp.stage2", "skipped: the filter kept nothing");
+        return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
+      }
       BatchSampler kept_sampler(kept_inputs, kept_actions, kept_labels, kept_source, profile.batch_size);
       train_unfiltered(*model, kept_sampler, profile.dsp_stage2_steps, profile.dsp_stage1_steps, train_rng, outcome);
       return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
