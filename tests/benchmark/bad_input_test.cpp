@@ -26,18 +26,7 @@ namespace {
 
 using test_support::CommandResult;
 
-// `env` is prepended to the command ("NAME=value ..." or empty).
-CommandResult run(const std::string& args, const std::string& env = "") {
-  const std::string command = env + (env.empty() ? "" : " ") + DSPBENCH_BINARY + " " + args + " 2>&1";
-  CommandResult r;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::array<char, 4096> buffer{};
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // -1: killed by a signal (a crash)
-  return r;
-}
+CommandResult run(const std::string& args, const std::string& env = "") { return test_support::run_dspbench(args, env); }
 
 std::string temp_dir(const std::string& name) { return test_support::fresh_temp_dir("dspbench_bad_" + name); }
 

@@ -15,15 +15,16 @@ struct CommandResult {
   std::string out;  // stdout and stderr together
 };
 
-inline CommandResult run_dspbench(const std::string& args) {
-  const std::string command = std::string(DSPBENCH_BINARY) + " " + args + " 2>&1";
+// `env` is prepended to the command ("NAME=value ..." or empty).
+inline CommandResult run_dspbench(const std::string& args, const std::string& env = "") {
+  const std::string command = env + (env.empty() ? "" : " ") + DSPBENCH_BINARY + " " + args + " 2>&1";
   CommandResult r;
   FILE* pipe = ::popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};
   size_t n;
   while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
   const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // -1: killed by a signal (a crash)
   return r;
 }
 
