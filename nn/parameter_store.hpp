@@ -10,12 +10,13 @@
 #include <vector>
 
 #include "core/tensor.hpp"
+#include "nn/huge_page_allocator.hpp"
 
 namespace dspbench::nn {
 
 using MapRM = Eigen::Map<MatRM>;
 using ConstMapRM = Eigen::Map<const MatRM>;
-using FloatBuffer = std::vector<float, Eigen::aligned_allocator<float>>;
+using FloatBuffer = std::vector<float, HugePageAllocator<float>>;
 
 // Where one parameter tensor lives inside a ParameterStore (row-major rows × cols).
 struct ParamSlot {
