@@ -168,18 +168,20 @@ void PearceNetwork::forward_condition(const nn::ParameterStore& store, const Con
 }
 
 void PearceNetwork::fc_forward(const nn::ParameterStore& store, int k, const ConstRefRM& in, PearceWorkspace& ws,
-                               bool training) const {
-  fc_[k].linear.forward(store, in, ws.z[k]);
+                               bool training, bool packed) const {
+  if (packed) {
+    ws.z[k].rowwise() = store.value(fc_[k].linear.bias()).row(0);
+    nn::gemm_packed(in, nn::Op::kNone, ws.packed_w[k - 1], ws.z[k], true);
+  } else {
+    fc_[k].linear.forward(store, in, ws.z[k]);
+  }
   fc_post(store, k, ws, training);
 }
 
 void PearceNetwork::fc_post(const nn::ParameterStore& store, int k, PearceWorkspace& ws, bool training) const {
-  fc_[k].norm.forward(store, ws.z[k], ws.x_hat[k], ws.rstd[k], ws.gn_out[k]);
-  if (training) {
-    nn::activation_forward_train(Activation::kGELU, ws.gn_out[k], ws.fc_out[k], ws.gelu_deriv[k]);
-  } else {
-    nn::activation_forward(Activation::kGELU, ws.gn_out[k], ws.fc_out[k]);
-  }
+  nn::RefRM deriv(ws.gelu_deriv[k]);
+  fc_[k].norm.forward_gelu(store, ws.z[k], ws.x_hat[k], ws.rstd[k], ws.gn_out[k], ws.fc_out[k],
+                           training ? &deriv : nullptr);
 }
 
 void PearceNetwork::embed_action(const nn::ParameterStore& store, const ConstRefRM& x, PearceWorkspace& ws,
@@ -219,6 +221,9 @@ void PearceNetwork::prepare_shared_condition(const nn::ParameterStore& store, Pe
   const auto w0 = store.value(fc_[0].linear.weight());
   ws.cond_proj.rowwise() = store.value(fc_[0].linear.bias()).row(0);
   nn::gemm(ws.cat0.rightCols(c), nn::Op::kNone, w0.rightCols(c), nn::Op::kTranspose, ws.cond_proj, true);
+  // The weights stay fixed for the whole pass: pack them once instead of once per step.
+  ws.packed_w0_act.pack(w0.leftCols(config_.emb_dim), nn::Op::kTranspose);
+  for (int k = 1; k < 3; ++k) ws.packed_w[k - 1].pack(store.value(fc_[k].linear.weight()), nn::Op::kTranspose);
 }
 
 void PearceNetwork::forward_denoiser_shared_time(const nn::ParameterStore& store, const ConstRefRM& x, float t,
@@ -235,17 +240,18 @@ void PearceNetwork::forward_denoiser_shared_time(const nn::ParameterStore& store
   ws.time_proj.noalias() = ws.time_row * w0.middleCols(e, e).transpose();
   ws.z[0] = ws.cond_proj;
   ws.z[0].rowwise() += ws.time_proj.row(0);
-  nn::gemm(ws.cat0.leftCols(e), nn::Op::kNone, w0.leftCols(e), nn::Op::kTranspose, ws.z[0], true);
-  forward_trunk(store, ws, false);
+  nn::gemm_packed(ws.cat0.leftCols(e), nn::Op::kNone, ws.packed_w0_act, ws.z[0], true);
+  forward_trunk(store, ws, false, true);
 }
 
-void PearceNetwork::forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training) const {
+void PearceNetwork::forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training,
+                                  bool packed) const {
   const Eigen::Index h = config_.hidden_dim;
   fc_post(store, 0, ws, training);
   ws.cat1.leftCols(h) = ws.fc_out[0] * kResidualScale;
-  fc_forward(store, 1, ws.cat1, ws, training);
+  fc_forward(store, 1, ws.cat1, ws, training, packed);
   ws.cat2.leftCols(h) = (ws.fc_out[1] + ws.cat1.leftCols(h)) * kResidualScale;
-  fc_forward(store, 2, ws.cat2, ws, training);
+  fc_forward(store, 2, ws.cat2, ws, training, packed);
   // The last hidden state enters the head without the 1/1.414 scale.
   ws.cat3.leftCols(h) = ws.fc_out[2] + ws.cat2.leftCols(h);
   head_.forward(store, ws.cat3, ws.out);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/tensor.hpp"
+#include "nn/gemm.hpp"
 #include "nn/layers.hpp"
 #include "nn/parameter_store.hpp"
 
@@ -51,6 +52,9 @@ struct PearceWorkspace {
   View out{nullptr, 0, 0};
   // sampling fast path: condition (+ bias) and time contributions to the first trunk layer
   View cond_proj{nullptr, 0, 0}, time_row{nullptr, 0, 0}, time_proj{nullptr, 0, 0};
+  // sampling fast path: the weights every denoising step multiplies by, packed once per pass
+  // (the action-embedding columns of the first trunk layer, then the two later trunk layers)
+  nn::PackedB packed_w0_act, packed_w[2];
   // backward: running gradients, and per layer the output gradients the parameter pass needs
   View grad_a{nullptr, 0, 0}, grad_c{nullptr, 0, 0}, grad_cat0{nullptr, 0, 0}, grad_cond{nullptr, 0, 0};
   View d_gn[3]{{nullptr, 0, 0}, {nullptr, 0, 0}, {nullptr, 0, 0}};  // into GroupNorm k
@@ -104,15 +108,16 @@ class PearceNetwork {
   int condition_dim() const { return config_.emb_dim * config_.obs_steps; }
 
  private:
+  // With `packed`, block k's weights come from ws.packed_w[k - 1] (sampling fast path).
   void fc_forward(const nn::ParameterStore& store, int k, const nn::ConstRefRM& in, PearceWorkspace& ws,
-                  bool training) const;
+                  bool training, bool packed = false) const;
   // GroupNorm + GELU of block k on ws.z[k].
   void fc_post(const nn::ParameterStore& store, int k, PearceWorkspace& ws, bool training) const;
   // Action embedding of x into cat0[:, 0:E].
   void embed_action(const nn::ParameterStore& store, const nn::ConstRefRM& x, PearceWorkspace& ws,
                     bool training) const;
   // Everything after block 0's linear layer (which left its output in ws.z[0]).
-  void forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training) const;
+  void forward_trunk(const nn::ParameterStore& store, PearceWorkspace& ws, bool training, bool packed = false) const;
   // d_fc_out → ws.d_gn[k] → ws.d_z[k] (the gradient of block k's linear output).
   void fc_backward_input(const nn::ParameterStore& store, int k, const nn::ConstRefRM& d_fc_out,
                          PearceWorkspace& ws) const;

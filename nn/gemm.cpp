@@ -251,13 +251,31 @@ void small_n_nt(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, 
   }
 }
 
-// Columns [j_begin, j_end) of C (a multiple of kNR wide, but for the last panel).
-void gemm_columns(Eigen::Index j_begin, Eigen::Index j_end, Eigen::Index m, Eigen::Index k, const float* a,
-                  Eigen::Index lda, bool ta, const float* b, Eigen::Index ldb, bool tb, float* c, Eigen::Index ldc,
-                  bool accumulate) {
-  float* bp = b_panel_buffer();
+// K blocking shared by the packing and the kernels: nkb blocks of kc_nominal (the last may
+// be shorter), so each C element sums its k products block by block in increasing k.
+Eigen::Index nominal_kc(Eigen::Index k) {
   const Eigen::Index nkb = (k + kMaxKc - 1) / kMaxKc;
-  const Eigen::Index kc_nominal = (k + nkb - 1) / nkb;
+  return (k + nkb - 1) / nkb;
+}
+
+void pack_panel(const float* b, Eigen::Index ldb, bool tb, Eigen::Index k0, Eigen::Index j0, Eigen::Index kc,
+                Eigen::Index nr, float* bp) {
+  if (tb) {
+    pack_b_t(b + j0 * ldb + k0, ldb, kc, nr, bp);
+  } else {
+    pack_b_n(b + k0 * ldb + j0, ldb, kc, nr, bp);
+  }
+}
+
+// Columns [j_begin, j_end) of C (a multiple of kNR wide, but for the last panel). With
+// `prepacked` (PackedB's layout for all n columns) the panels are read from there;
+// otherwise each is packed from b into the thread's panel buffer just before use.
+void gemm_columns(Eigen::Index j_begin, Eigen::Index j_end, Eigen::Index m, Eigen::Index n, Eigen::Index k,
+                  const float* a, Eigen::Index lda, bool ta, const float* b, Eigen::Index ldb, bool tb,
+                  const float* prepacked, float* c, Eigen::Index ldc, bool accumulate) {
+  float* buffer = prepacked ? nullptr : b_panel_buffer();
+  const Eigen::Index kc_nominal = nominal_kc(k);
+  const Eigen::Index panels = (n + kNR - 1) / kNR;
   for (Eigen::Index k0 = 0; k0 < k; k0 += kc_nominal) {
     const Eigen::Index kc = std::min(kc_nominal, k - k0);
     const bool load_c = accumulate || k0 > 0;
@@ -265,10 +283,11 @@ void gemm_columns(Eigen::Index j_begin, Eigen::Index j_end, Eigen::Index m, Eige
     const float* ak = ta ? a + k0 * lda : a + k0;
     for (Eigen::Index j0 = j_begin; j0 < j_end; j0 += kNR) {
       const Eigen::Index nr = std::min<Eigen::Index>(kNR, j_end - j0);
-      if (tb) {
-        pack_b_t(b + j0 * ldb + k0, ldb, kc, nr, bp);
+      const float* bp = buffer;
+      if (prepacked) {
+        bp = prepacked + (k0 * panels + (j0 / kNR) * kc) * kNR;
       } else {
-        pack_b_n(b + k0 * ldb + j0, ldb, kc, nr, bp);
+        pack_panel(b, ldb, tb, k0, j0, kc, nr, buffer);
       }
       const __mmask16 m0 = lane_mask(nr), m1 = lane_mask(nr - 16);
       if (ta) {
@@ -298,7 +317,9 @@ void gemm_avx512_part(Eigen::Index m, Eigen::Index n, Eigen::Index k, const floa
   // computes it.
   const Eigen::Index panels = (n + kNR - 1) / kNR;
   const auto [p0, p1] = part_range(panels, part, parts);
-  if (p1 > p0) gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, k, a, lda, ta, b, ldb, tb, c, ldc, accumulate);
+  if (p1 > p0) {
+    gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, n, k, a, lda, ta, b, ldb, tb, nullptr, c, ldc, accumulate);
+  }
 }
 
 void gemm_avx512(Eigen::Index m, Eigen::Index n, Eigen::Index k, const float* a, Eigen::Index lda, bool ta,
@@ -400,6 +421,64 @@ void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, b
   } else {
     run_colmajor<Eigen::RowMajor, Eigen::RowMajor>(n, m, k, lhs, ls, rhs, rs, c.data(), cs);
   }
+#endif
+}
+
+void PackedB::pack(const ConstRefRM& b, Op op_b) {
+  const bool tb = op_b == Op::kTranspose;
+  k_ = tb ? b.cols() : b.rows();
+  n_ = tb ? b.rows() : b.cols();
+#if defined(__AVX512F__)
+  const Eigen::Index panels = (n_ + kNR - 1) / kNR;
+  const std::size_t size = static_cast<std::size_t>(k_ * panels * kNR);
+  if (data_.size() < size) data_.resize(size);
+  const Eigen::Index kc_nominal = nominal_kc(k_);
+  for (Eigen::Index k0 = 0; k0 < k_; k0 += kc_nominal) {
+    const Eigen::Index kc = std::min(kc_nominal, k_ - k0);
+    for (Eigen::Index p = 0; p < panels; ++p) {
+      const Eigen::Index j0 = p * kNR;
+      pack_panel(b.data(), b.outerStride(), tb, k0, j0, kc, std::min<Eigen::Index>(kNR, n_ - j0),
+                 data_.data() + (k0 * panels + p * kc) * kNR);
+    }
+  }
+#else
+  // Eigen's kernel packs internally: keep op(B) itself, row-major k×n.
+  const std::size_t size = static_cast<std::size_t>(k_ * n_);
+  if (data_.size() < size) data_.resize(size);
+  MapRM stored(data_.data(), k_, n_);
+  if (tb) {
+    stored = b.transpose();
+  } else {
+    stored = b;
+  }
+#endif
+}
+
+void gemm_packed(const ConstRefRM& a, Op op_a, const PackedB& b, RefRM c, bool accumulate) {
+  const bool ta = op_a == Op::kTranspose;
+  const Eigen::Index m = ta ? a.cols() : a.rows();
+  const Eigen::Index k = ta ? a.rows() : a.cols();
+  const Eigen::Index n = b.n();
+  DSP_DEMAND(b.k() == k && c.rows() == m && c.cols() == n,
+             "gemm_packed: op(a) is " << m << "x" << k << ", B " << b.k() << "x" << b.n() << ", c " << c.rows()
+                                      << "x" << c.cols());
+  if (m == 0 || n == 0) return;
+  if (k == 0) {
+    if (!accumulate) c.setZero();
+    return;
+  }
+#if defined(__AVX512F__)
+  const bool worth_it = 2.0 * static_cast<double>(m) * static_cast<double>(n) * static_cast<double>(k) >= kParallelFlops;
+  const Eigen::Index panels = (n + kNR - 1) / kNR;
+  for_each_part(worth_it && panels > 1, [&](int part, int parts) {
+    const auto [p0, p1] = part_range(panels, part, parts);
+    if (p1 > p0) {
+      gemm_columns(p0 * kNR, std::min(n, p1 * kNR), m, n, k, a.data(), a.outerStride(), ta, nullptr, 0, false,
+                   b.data(), c.data(), c.outerStride(), accumulate);
+    }
+  });
+#else
+  gemm(a, op_a, ConstMapRM(b.data(), b.k(), b.n()), Op::kNone, c, accumulate);
 #endif
 }
 

@@ -28,4 +28,24 @@ void gemm(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, b
 void gemm_part(const ConstRefRM& a, Op op_a, const ConstRefRM& b, Op op_b, RefRM c, bool accumulate, int part,
                int parts);
 
+// op(B) (k×n) packed once into the panel layout gemm() builds on every call, for a B that
+// several products reuse unchanged (the sampling pass: five denoising steps on one set of
+// EMA weights). The buffer only grows, so repacking a same-sized B does not allocate.
+class PackedB {
+ public:
+  void pack(const ConstRefRM& b, Op op_b);
+  Eigen::Index k() const { return k_; }
+  Eigen::Index n() const { return n_; }
+  const float* data() const { return data_.data(); }
+
+ private:
+  Eigen::Index k_ = 0, n_ = 0;
+  FloatBuffer data_;
+};
+
+// c (+)= op(a)·B for a packed B. For n > 8 every element of c is exactly what
+// gemm(a, op_a, b, op_b, c, accumulate) gives (the same panels, summed in the same order);
+// gemm's narrow path for n <= 8 is not used here.
+void gemm_packed(const ConstRefRM& a, Op op_a, const PackedB& b, RefRM c, bool accumulate);
+
 }  // namespace dspbench::nn

@@ -218,15 +218,28 @@ void GroupNorm1d::backward_input(const ParameterStore& store, const ConstRefRM& 
 namespace {
 
 #if defined(__AVX512F__)
-// GELU in one pass over each row, with the same packet operations (and operation order) as
-// the Eigen array expressions of the generic path: erf via Eigen's rational approximation,
-// exp via Eigen's pexp.
+// GELU of one packet with the same packet operations (and operation order) as the Eigen
+// array expressions of the generic path: erf via Eigen's rational approximation, exp via
+// Eigen's pexp. Training mode also returns gelu'(x) in *deriv.
 template <bool kTrain>
-void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
+inline __m512 gelu_packet(__m512 xv, __m512* deriv) {
   namespace ei = Eigen::internal;
   const __m512 half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
-  const __m512 s = _mm512_set1_ps(static_cast<float>(M_SQRT1_2));
-  const __m512 mhalf = _mm512_set1_ps(-0.5f), inv_sqrt_2pi = _mm512_set1_ps(0.3989422804014327f);
+  const __m512 e = ei::generic_fast_erf_float(_mm512_mul_ps(xv, _mm512_set1_ps(static_cast<float>(M_SQRT1_2))));
+  if constexpr (kTrain) {
+    const __m512 phi = _mm512_mul_ps(half, _mm512_add_ps(one, e));
+    const __m512 g = _mm512_mul_ps(_mm512_mul_ps(xv, _mm512_set1_ps(0.3989422804014327f)),
+                                   ei::pexp(_mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-0.5f), xv), xv)));
+    *deriv = _mm512_add_ps(phi, g);
+    return _mm512_mul_ps(xv, phi);
+  } else {
+    return _mm512_mul_ps(_mm512_mul_ps(half, xv), _mm512_add_ps(one, e));
+  }
+}
+
+// GELU in one pass over each row.
+template <bool kTrain>
+void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
   const Eigen::Index cols = x.cols();
   for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
   const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
@@ -237,24 +250,81 @@ void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
     for (Eigen::Index j = 0; j < cols; j += 16) {
       const __mmask16 m = cols - j >= 16 ? static_cast<__mmask16>(0xFFFF)
                                          : static_cast<__mmask16>((1u << (cols - j)) - 1u);
-      const __m512 xv = _mm512_maskz_loadu_ps(m, xr + j);
-      const __m512 e = ei::generic_fast_erf_float(_mm512_mul_ps(xv, s));
-      if constexpr (kTrain) {
-        const __m512 phi = _mm512_mul_ps(half, _mm512_add_ps(one, e));
-        _mm512_mask_storeu_ps(yr + j, m, _mm512_mul_ps(xv, phi));
-        const __m512 g = _mm512_mul_ps(_mm512_mul_ps(xv, inv_sqrt_2pi),
-                                       ei::pexp(_mm512_mul_ps(_mm512_mul_ps(mhalf, xv), xv)));
-        _mm512_mask_storeu_ps(dr + j, m, _mm512_add_ps(phi, g));
-      } else {
-        _mm512_mask_storeu_ps(yr + j, m, _mm512_mul_ps(_mm512_mul_ps(half, xv), _mm512_add_ps(one, e)));
-      }
+      __m512 d;
+      _mm512_mask_storeu_ps(yr + j, m, gelu_packet<kTrain>(_mm512_maskz_loadu_ps(m, xr + j), &d));
+      if constexpr (kTrain) _mm512_mask_storeu_ps(dr + j, m, d);
     }
   }
+  });
+}
+
+// GroupNorm1d::forward then GELU, fused per row (groups of a multiple of 16 features).
+template <bool kTrain>
+void group_norm_gelu_rows(const ConstRefRM& x, const float* gamma, const float* beta, Eigen::Index groups, float eps,
+                          RefRM x_hat, RefRM rstd, RefRM y, RefRM* dydx) {
+  const Eigen::Index gs = x.cols() / groups;
+  const float inv_gs = 1.0f / static_cast<float>(gs);
+  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
+    const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
+    for (Eigen::Index r = r_begin; r < r_end; ++r) {
+      const float* xr = x.data() + r * x.outerStride();
+      float* xhr = x_hat.data() + r * x_hat.outerStride();
+      float* yr = y.data() + r * y.outerStride();
+      float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
+      for (Eigen::Index g = 0; g < groups; ++g) {
+        const Eigen::Index o = g * gs;
+        __m512 s = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) s = _mm512_add_ps(s, _mm512_loadu_ps(xr + o + j));
+        const float mean = _mm512_reduce_add_ps(s) * inv_gs;
+        const __m512 mv = _mm512_set1_ps(mean);
+        __m512 q = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv);
+          q = _mm512_fmadd_ps(d, d, q);
+        }
+        const float var = _mm512_reduce_add_ps(q) * inv_gs;
+        const float rs = 1.0f / std::sqrt(var + eps);
+        if constexpr (kTrain) rstd(r, g) = rs;
+        const __m512 rv = _mm512_set1_ps(rs);
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 xh = _mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv), rv);
+          if constexpr (kTrain) _mm512_storeu_ps(xhr + o + j, xh);
+          const __m512 normed = _mm512_fmadd_ps(xh, _mm512_loadu_ps(gamma + o + j), _mm512_loadu_ps(beta + o + j));
+          __m512 d;
+          _mm512_storeu_ps(yr + o + j, gelu_packet<kTrain>(normed, &d));
+          if constexpr (kTrain) _mm512_storeu_ps(dr + o + j, d);
+        }
+      }
+    }
   });
 }
 #endif
 
 }  // namespace
+
+void GroupNorm1d::forward_gelu(const ParameterStore& store, const ConstRefRM& x, RefRM x_hat, RefRM rstd,
+                               RefRM gn_out, RefRM y, RefRM* dydx) const {
+  DSP_ASSERT(x.cols() == features_ && rstd.cols() == groups_ && y.cols() == features_,
+             "GroupNorm1d::forward_gelu shapes");
+#if defined(__AVX512F__)
+  if ((features_ / groups_) % 16 == 0) {
+    const float* gamma = store.values() + weight_.offset;
+    const float* beta = store.values() + bias_.offset;
+    if (dydx) {
+      group_norm_gelu_rows<true>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, dydx);
+    } else {
+      group_norm_gelu_rows<false>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, nullptr);
+    }
+    return;
+  }
+#endif
+  forward(store, x, x_hat, rstd, gn_out);
+  if (dydx) {
+    activation_forward_train(Activation::kGELU, gn_out, y, *dydx);
+  } else {
+    activation_forward(Activation::kGELU, gn_out, y);
+  }
+}
 
 void activation_forward(Activation a, const ConstRefRM& x, RefRM y) {
   const auto xa = x.array();

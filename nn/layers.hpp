@@ -58,6 +58,12 @@ class GroupNorm1d {
 
   // x_hat (B×C) and rstd (B×groups) are kept for backward.
   void forward(const ParameterStore& store, const ConstRefRM& x, RefRM x_hat, RefRM rstd, RefRM y) const;
+  // y = GELU(GroupNorm(x)), with the bits of forward() followed by activation_forward(_train)
+  // with kGELU, in one pass per row where the group size allows (AVX-512, multiple of 16).
+  // With dydx (training) x_hat, rstd and gelu' are stored for the backward pass; without it
+  // they are not needed and x_hat, rstd and gn_out are only scratch for the unfused path.
+  void forward_gelu(const ParameterStore& store, const ConstRefRM& x, RefRM x_hat, RefRM rstd, RefRM gn_out, RefRM y,
+                    RefRM* dydx) const;
   // dγ, dβ and dx; dx may alias dy.
   void backward(ParameterStore& store, const ConstRefRM& x_hat, const ConstRefRM& rstd,
                 const ConstRefRM& dy, RefRM dx) const;

@@ -110,6 +110,35 @@ TEST(GroupNorm1d, BackwardMatchesFiniteDifferences) {
   EXPECT_GT(dx.cwiseAbs().maxCoeff(), 0.1f);  // a meaningful (non-vanishing) check
 }
 
+// The fused GroupNorm + GELU gives the bits of the two layers one after the other, in
+// training (x_hat, rstd, gelu' too) and evaluation, for a fused group size (64) and one
+// the fused path does not take (12).
+TEST(GroupNorm1d, ForwardGeluHasTheBitsOfNormThenGelu) {
+  for (auto [features, groups] : {std::pair{512, 8}, std::pair{36, 3}}) {
+    ParameterStore store;
+    GroupNorm1d gn(store, features, groups);
+    Rng rng(12);
+    for (std::size_t i = 0; i < store.size(); ++i) store.values()[i] = static_cast<float>(rng.uniform(0.5, 1.5));
+    const int rows = 37;
+    MatRM x = random_matrix(rng, rows, features, 2.0);
+    MatRM x_hat(rows, features), rstd(rows, groups), gn_out(rows, features), y(rows, features), d(rows, features);
+    gn.forward(store, x, x_hat, rstd, gn_out);
+    activation_forward_train(Activation::kGELU, gn_out, y, d);
+    MatRM x_hat2 = MatRM::Zero(rows, features), rstd2 = MatRM::Zero(rows, groups), scratch(rows, features);
+    MatRM y2 = MatRM::Zero(rows, features), d2 = MatRM::Zero(rows, features);
+    RefRM d2_ref(d2);
+    gn.forward_gelu(store, x, x_hat2, rstd2, scratch, y2, &d2_ref);
+    EXPECT_TRUE(x_hat2 == x_hat) << features;
+    EXPECT_TRUE(rstd2 == rstd) << features;
+    EXPECT_TRUE(y2 == y) << features;
+    EXPECT_TRUE(d2 == d) << features;
+    MatRM y_eval(rows, features), y_eval2 = MatRM::Zero(rows, features);
+    activation_forward(Activation::kGELU, gn_out, y_eval);
+    gn.forward_gelu(store, x, x_hat2, rstd2, scratch, y_eval2, nullptr);
+    EXPECT_TRUE(y_eval2 == y_eval) << features;
+  }
+}
+
 TEST(GroupNorm1d, BackwardInPlace) {
   ParameterStore store;
   GroupNorm1d gn(store, 8, 2);

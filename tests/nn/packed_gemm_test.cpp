@@ -7,7 +7,9 @@
 #include <tuple>
 
 #include "core/rng.hpp"
+#include "nn/compute_threads.hpp"
 #include "nn/gemm.hpp"
+#include "tests/error_text.hpp"
 
 namespace dspbench::nn {
 namespace {
@@ -84,6 +86,45 @@ TEST(PackedGemm, RerunsAreBitIdentical) {
   gemm(random_matrix(rng, 7, 3), Op::kNone, random_matrix(rng, 3, 9), Op::kNone, other, false);
   gemm(a, Op::kNone, w, Op::kTranspose, c2, false);
   EXPECT_EQ(std::memcmp(c1.data(), c2.data(), sizeof(float) * c1.size()), 0);
+}
+
+
+// A pre-packed B gives exactly gemm's bits (the same panels, summed in the same order), on
+// strided blocks, for one and two compute threads, and after repacking another matrix.
+TEST(PackedGemm, PrepackedBGivesGemmsBits) {
+  Rng rng(10);
+  const std::tuple<int, int, int> shapes[] = {{256, 512, 518}, {1, 512, 518}, {37, 45, 300}, {8, 9, 600}};
+  for (auto [m, n, k] : shapes) {
+    for (Op ob : {Op::kNone, Op::kTranspose}) {
+      MatRM big_a = random_matrix(rng, m + 3, k + 5), big_b = random_matrix(rng, k + n + 2, k + n + 2);
+      const auto a = big_a.block(1, 2, m, k);
+      const auto b = ob == Op::kNone ? big_b.block(2, 1, k, n) : big_b.block(2, 1, n, k);
+      MatRM expected = random_matrix(rng, m, n);
+      const MatRM start = expected;
+      gemm(a, Op::kNone, b, ob, expected, true);
+      PackedB packed;
+      packed.pack(random_matrix(rng, 20, 40), Op::kNone);  // a different, smaller matrix first
+      packed.pack(b, ob);
+      ASSERT_EQ(packed.k(), k);
+      ASSERT_EQ(packed.n(), n);
+      for (int threads : {1, 2}) {
+        const ScopedComputeThreads scoped(threads);
+        MatRM c = start;
+        gemm_packed(a, Op::kNone, packed, c, true);
+        EXPECT_EQ(std::memcmp(c.data(), expected.data(), sizeof(float) * c.size()), 0)
+            << m << "x" << n << "x" << k << " threads " << threads;
+      }
+    }
+  }
+}
+
+TEST(PackedGemm, PrepackedShapeMismatchIsNamed) {
+  Rng rng(11);
+  PackedB packed;
+  packed.pack(random_matrix(rng, 16, 40), Op::kTranspose);  // B is 40x16
+  MatRM c(4, 16);
+  EXPECT_EQ(testing::error_text([&] { gemm_packed(random_matrix(rng, 4, 39), Op::kNone, packed, c, false); }),
+            "gemm_packed: op(a) is 4x39, B 40x16, c 4x16");
 }
 
 }  // namespace
