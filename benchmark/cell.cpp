@@ -73,7 +73,11 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   KeyValues all = config.identity();
   all.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
   for (const auto& kv : profile.describe()) all.push_back(kv);
-  for (const auto& kv : build_provenance()) all.push_back(kv);
+  // The code enters through its source digest, not the commit: a commit that changes no
+  // source of a cell (documentation, the report) keeps every cached cell.
+  for (const auto& kv : build_provenance()) {
+    if (kv.first != "git_commit") all.push_back(kv);
+  }
   return hex_digest(canonical_text(all));
 }
 

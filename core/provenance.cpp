@@ -18,6 +18,7 @@ KeyValues build_provenance() {
   return {
       {"dspbench_version", build_info::kVersion},
       {"git_commit", build_info::kGitCommit},
+      {"source_digest", build_info::kSourceDigest},
       {"compiler", build_info::kCompiler},
       {"build_type", build_info::kBuildType},
       {"cxx_flags", build_info::kCxxFlags},

@@ -10,7 +10,8 @@ namespace dspbench {
 
 using KeyValues = std::vector<std::pair<std::string, std::string>>;
 
-// git commit, compiler, build type and flags, Bullet and Eigen versions.
+// git commit, digest of the cell sources (cmake/build_info.cmake), compiler, build type and
+// flags, Bullet and Eigen versions.
 KeyValues build_provenance();
 // Host name and UTC date, for context blocks (never part of a result's identity).
 KeyValues run_context();

@@ -63,8 +63,8 @@ TEST(Cli, TrainWritesOneRowWithTheDocumentedColumnsFirst) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const auto [header, row] = row_without_wall_time(dir + "/a.csv");
   EXPECT_EQ(header.rfind("task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,", 0), 0u) << header;
-  for (const char* column : {"config_hash", "git_commit", "compiler", "cxx_flags", "bullet_version", "eigen_version",
-                             "profile", "wall_seconds", "filter_recall", "method_options"})
+  for (const char* column : {"config_hash", "git_commit", "source_digest", "compiler", "cxx_flags", "bullet_version",
+                             "eigen_version", "profile", "wall_seconds", "filter_recall", "method_options"})
     EXPECT_NE(header.find(column), std::string::npos) << column;
   EXPECT_EQ(row.rfind("NeedleReach|dsp|4|4|gaussian|mean|online|7|", 0), 0u) << row;
   EXPECT_TRUE(file_exists(dir + "/a.csv.filter.csv"));
