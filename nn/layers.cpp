@@ -17,6 +17,101 @@ namespace dspbench::nn {
 namespace {
 // Elementwise passes smaller than this stay on one thread.
 constexpr Eigen::Index kParallelElements = 16384;
+
+#if defined(__AVX512F__)
+// GELU of one packet with the same packet operations (and operation order) as the Eigen
+// array expressions of the generic path: erf via Eigen's rational approximation, exp via
+// Eigen's pexp. Training mode also returns gelu'(x) in *deriv.
+template <bool kTrain>
+inline __m512 gelu_packet(__m512 xv, __m512* deriv) {
+  namespace ei = Eigen::internal;
+  const __m512 half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
+  const __m512 e = ei::generic_fast_erf_float(_mm512_mul_ps(xv, _mm512_set1_ps(static_cast<float>(M_SQRT1_2))));
+  if constexpr (kTrain) {
+    const __m512 phi = _mm512_mul_ps(half, _mm512_add_ps(one, e));
+    const __m512 g = _mm512_mul_ps(_mm512_mul_ps(xv, _mm512_set1_ps(0.3989422804014327f)),
+                                   ei::pexp(_mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-0.5f), xv), xv)));
+    *deriv = _mm512_add_ps(phi, g);
+    return _mm512_mul_ps(xv, phi);
+  } else {
+    return _mm512_mul_ps(_mm512_mul_ps(half, xv), _mm512_add_ps(one, e));
+  }
+}
+
+// GELU in one pass over each row.
+template <bool kTrain>
+void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
+  const Eigen::Index cols = x.cols();
+  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
+  const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
+  for (Eigen::Index r = r_begin; r < r_end; ++r) {
+    const float* xr = x.data() + r * x.outerStride();
+    float* yr = y.data() + r * y.outerStride();
+    float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
+    for (Eigen::Index j = 0; j < cols; j += 16) {
+      const __mmask16 m = cols - j >= 16 ? static_cast<__mmask16>(0xFFFF)
+                                         : static_cast<__mmask16>((1u << (cols - j)) - 1u);
+      __m512 d;
+      _mm512_mask_storeu_ps(yr + j, m, gelu_packet<kTrain>(_mm512_maskz_loadu_ps(m, xr + j), &d));
+      if constexpr (kTrain) _mm512_mask_storeu_ps(dr + j, m, d);
+    }
+  }
+  });
+}
+
+// GroupNorm1d::forward per row (groups of a multiple of 16 features), optionally followed by
+// GELU on the same packets. kPost: none (y = GN(x), x_hat and rstd stored), GELU in training
+// (also x_hat, rstd, gelu'), GELU in evaluation (y only).
+enum class NormPost { kNone, kGeluTrain, kGeluEval };
+
+template <NormPost kPost>
+void group_norm_rows(const ConstRefRM& x, const float* gamma, const float* beta, Eigen::Index groups, float eps,
+                     RefRM x_hat, RefRM rstd, RefRM y, RefRM* dydx) {
+  constexpr bool kStats = kPost != NormPost::kGeluEval;
+  const Eigen::Index gs = x.cols() / groups;
+  const float inv_gs = 1.0f / static_cast<float>(gs);
+  // Rows are independent: split between the compute threads.
+  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
+    const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
+    for (Eigen::Index r = r_begin; r < r_end; ++r) {
+      const float* xr = x.data() + r * x.outerStride();
+      float* xhr = x_hat.data() + r * x_hat.outerStride();
+      float* yr = y.data() + r * y.outerStride();
+      float* dr = kPost == NormPost::kGeluTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
+      for (Eigen::Index g = 0; g < groups; ++g) {
+        // One pass per statistic over the group: sum, centred sum of squares, then the output.
+        const Eigen::Index o = g * gs;
+        __m512 s = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) s = _mm512_add_ps(s, _mm512_loadu_ps(xr + o + j));
+        const float mean = _mm512_reduce_add_ps(s) * inv_gs;
+        const __m512 mv = _mm512_set1_ps(mean);
+        __m512 q = _mm512_setzero_ps();
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv);
+          q = _mm512_fmadd_ps(d, d, q);
+        }
+        const float var = _mm512_reduce_add_ps(q) * inv_gs;
+        const float rs = 1.0f / std::sqrt(var + eps);
+        if constexpr (kStats) rstd(r, g) = rs;
+        const __m512 rv = _mm512_set1_ps(rs);
+        for (Eigen::Index j = 0; j < gs; j += 16) {
+          const __m512 xh = _mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv), rv);
+          if constexpr (kStats) _mm512_storeu_ps(xhr + o + j, xh);
+          const __m512 normed = _mm512_fmadd_ps(xh, _mm512_loadu_ps(gamma + o + j), _mm512_loadu_ps(beta + o + j));
+          if constexpr (kPost == NormPost::kNone) {
+            _mm512_storeu_ps(yr + o + j, normed);
+          } else {
+            __m512 d;
+            _mm512_storeu_ps(yr + o + j, gelu_packet<kPost == NormPost::kGeluTrain>(normed, &d));
+            if constexpr (kPost == NormPost::kGeluTrain) _mm512_storeu_ps(dr + o + j, d);
+          }
+        }
+      }
+    }
+  });
+}
+#endif
+
 }  // namespace
 
 Linear::Linear(ParameterStore& store, int in_features, int out_features)
@@ -92,41 +187,8 @@ void GroupNorm1d::forward(const ParameterStore& store, const ConstRefRM& x, RefR
   const float inv_gs = 1.0f / static_cast<float>(gs);
 #if defined(__AVX512F__)
   if (gs % 16 == 0) {
-    // One pass per statistic over each 16-lane group: sum, centred sum of squares, then
-    // x_hat and the affine output together.
-    const float* gamma = store.values() + weight_.offset;
-    const float* beta = store.values() + bias_.offset;
-    // Rows are independent: split between the compute threads.
-    for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
-    const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
-    for (Eigen::Index r = r_begin; r < r_end; ++r) {
-      const float* xr = x.data() + r * x.outerStride();
-      float* xhr = x_hat.data() + r * x_hat.outerStride();
-      float* yr = y.data() + r * y.outerStride();
-      for (Eigen::Index g = 0; g < groups_; ++g) {
-        const Eigen::Index o = g * gs;
-        __m512 s = _mm512_setzero_ps();
-        for (Eigen::Index j = 0; j < gs; j += 16) s = _mm512_add_ps(s, _mm512_loadu_ps(xr + o + j));
-        const float mean = _mm512_reduce_add_ps(s) * inv_gs;
-        const __m512 mv = _mm512_set1_ps(mean);
-        __m512 q = _mm512_setzero_ps();
-        for (Eigen::Index j = 0; j < gs; j += 16) {
-          const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv);
-          q = _mm512_fmadd_ps(d, d, q);
-        }
-        const float var = _mm512_reduce_add_ps(q) * inv_gs;
-        const float rs = 1.0f / std::sqrt(var + eps_);
-        rstd(r, g) = rs;
-        const __m512 rv = _mm512_set1_ps(rs);
-        for (Eigen::Index j = 0; j < gs; j += 16) {
-          const __m512 xh = _mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv), rv);
-          _mm512_storeu_ps(xhr + o + j, xh);
-          _mm512_storeu_ps(yr + o + j,
-                           _mm512_fmadd_ps(xh, _mm512_loadu_ps(gamma + o + j), _mm512_loadu_ps(beta + o + j)));
-        }
-      }
-    }
-    });
+    group_norm_rows<NormPost::kNone>(x, store.values() + weight_.offset, store.values() + bias_.offset, groups_,
+                                     eps_, x_hat, rstd, y, nullptr);
     return;
   }
 #endif
@@ -215,93 +277,6 @@ void GroupNorm1d::backward_input(const ParameterStore& store, const ConstRefRM& 
   });
 }
 
-namespace {
-
-#if defined(__AVX512F__)
-// GELU of one packet with the same packet operations (and operation order) as the Eigen
-// array expressions of the generic path: erf via Eigen's rational approximation, exp via
-// Eigen's pexp. Training mode also returns gelu'(x) in *deriv.
-template <bool kTrain>
-inline __m512 gelu_packet(__m512 xv, __m512* deriv) {
-  namespace ei = Eigen::internal;
-  const __m512 half = _mm512_set1_ps(0.5f), one = _mm512_set1_ps(1.0f);
-  const __m512 e = ei::generic_fast_erf_float(_mm512_mul_ps(xv, _mm512_set1_ps(static_cast<float>(M_SQRT1_2))));
-  if constexpr (kTrain) {
-    const __m512 phi = _mm512_mul_ps(half, _mm512_add_ps(one, e));
-    const __m512 g = _mm512_mul_ps(_mm512_mul_ps(xv, _mm512_set1_ps(0.3989422804014327f)),
-                                   ei::pexp(_mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-0.5f), xv), xv)));
-    *deriv = _mm512_add_ps(phi, g);
-    return _mm512_mul_ps(xv, phi);
-  } else {
-    return _mm512_mul_ps(_mm512_mul_ps(half, xv), _mm512_add_ps(one, e));
-  }
-}
-
-// GELU in one pass over each row.
-template <bool kTrain>
-void gelu_rows(const ConstRefRM& x, RefRM y, RefRM* dydx) {
-  const Eigen::Index cols = x.cols();
-  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
-  const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
-  for (Eigen::Index r = r_begin; r < r_end; ++r) {
-    const float* xr = x.data() + r * x.outerStride();
-    float* yr = y.data() + r * y.outerStride();
-    float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
-    for (Eigen::Index j = 0; j < cols; j += 16) {
-      const __mmask16 m = cols - j >= 16 ? static_cast<__mmask16>(0xFFFF)
-                                         : static_cast<__mmask16>((1u << (cols - j)) - 1u);
-      __m512 d;
-      _mm512_mask_storeu_ps(yr + j, m, gelu_packet<kTrain>(_mm512_maskz_loadu_ps(m, xr + j), &d));
-      if constexpr (kTrain) _mm512_mask_storeu_ps(dr + j, m, d);
-    }
-  }
-  });
-}
-
-// GroupNorm1d::forward then GELU, fused per row (groups of a multiple of 16 features).
-template <bool kTrain>
-void group_norm_gelu_rows(const ConstRefRM& x, const float* gamma, const float* beta, Eigen::Index groups, float eps,
-                          RefRM x_hat, RefRM rstd, RefRM y, RefRM* dydx) {
-  const Eigen::Index gs = x.cols() / groups;
-  const float inv_gs = 1.0f / static_cast<float>(gs);
-  for_each_part(x.size() >= kParallelElements, [&](int part, int parts) {
-    const auto [r_begin, r_end] = part_range(x.rows(), part, parts);
-    for (Eigen::Index r = r_begin; r < r_end; ++r) {
-      const float* xr = x.data() + r * x.outerStride();
-      float* xhr = x_hat.data() + r * x_hat.outerStride();
-      float* yr = y.data() + r * y.outerStride();
-      float* dr = kTrain ? dydx->data() + r * dydx->outerStride() : nullptr;
-      for (Eigen::Index g = 0; g < groups; ++g) {
-        const Eigen::Index o = g * gs;
-        __m512 s = _mm512_setzero_ps();
-        for (Eigen::Index j = 0; j < gs; j += 16) s = _mm512_add_ps(s, _mm512_loadu_ps(xr + o + j));
-        const float mean = _mm512_reduce_add_ps(s) * inv_gs;
-        const __m512 mv = _mm512_set1_ps(mean);
-        __m512 q = _mm512_setzero_ps();
-        for (Eigen::Index j = 0; j < gs; j += 16) {
-          const __m512 d = _mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv);
-          q = _mm512_fmadd_ps(d, d, q);
-        }
-        const float var = _mm512_reduce_add_ps(q) * inv_gs;
-        const float rs = 1.0f / std::sqrt(var + eps);
-        if constexpr (kTrain) rstd(r, g) = rs;
-        const __m512 rv = _mm512_set1_ps(rs);
-        for (Eigen::Index j = 0; j < gs; j += 16) {
-          const __m512 xh = _mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(xr + o + j), mv), rv);
-          if constexpr (kTrain) _mm512_storeu_ps(xhr + o + j, xh);
-          const __m512 normed = _mm512_fmadd_ps(xh, _mm512_loadu_ps(gamma + o + j), _mm512_loadu_ps(beta + o + j));
-          __m512 d;
-          _mm512_storeu_ps(yr + o + j, gelu_packet<kTrain>(normed, &d));
-          if constexpr (kTrain) _mm512_storeu_ps(dr + o + j, d);
-        }
-      }
-    }
-  });
-}
-#endif
-
-}  // namespace
-
 void GroupNorm1d::forward_gelu(const ParameterStore& store, const ConstRefRM& x, RefRM x_hat, RefRM rstd,
                                RefRM gn_out, RefRM y, RefRM* dydx) const {
   DSP_ASSERT(x.cols() == features_ && rstd.cols() == groups_ && y.cols() == features_,
@@ -311,9 +286,9 @@ void GroupNorm1d::forward_gelu(const ParameterStore& store, const ConstRefRM& x,
     const float* gamma = store.values() + weight_.offset;
     const float* beta = store.values() + bias_.offset;
     if (dydx) {
-      group_norm_gelu_rows<true>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, dydx);
+      group_norm_rows<NormPost::kGeluTrain>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, dydx);
     } else {
-      group_norm_gelu_rows<false>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, nullptr);
+      group_norm_rows<NormPost::kGeluEval>(x, gamma, beta, groups_, eps_, x_hat, rstd, y, nullptr);
     }
     return;
   }
