@@ -325,16 +325,17 @@ std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int 
 }
 
 // ---------------------------------------------------------------- cost model
-// CPU-seconds measured once on the development machine (2 vCPU x86-64 at 2.1 GHz, -O3
-// -march=native, single-threaded Eigen GEMMs, under a load of ~9 from concurrent builds):
-// dspbench_micro's CPU column for the diffusion steps and the env steps; `dspbench train` at
-// 200 vs 1200 BC steps (and 100 vs 600 DP steps) for the per-step slopes. At the paper's network
-// (hidden 512, emb 128) and batch 256; a step scales with batch × hidden² relative to that.
+// CPU-seconds on the development machine (2-vCPU Zen 5): the diffusion cases are
+// dspbench_micro's medians with two processes side by side, one thread each, as the sweep runs
+// its cells (stage 1 7.5–8.0 ms, stage 2 14.6–15.4 ms; the sampling pass alone on one thread);
+// `dspbench train` at 200 vs 1200 BC steps for the BC slope; BM_EnvStep for the env steps. At the
+// paper's network (hidden 512, emb 128) and batch 256; a step scales with batch × hidden²
+// relative to that.
 namespace cost {
-constexpr double kDiffusionStep = 0.0092;  // s per stage-1 / DP step, one core of two busy (micro, side by side)
-constexpr double kStage2Step = 0.0185;     // s per DSP stage-2 step (5-step sampling of the batch + kept-row update)
+constexpr double kDiffusionStep = 0.0078;  // s per stage-1 / DP step, one core of two busy
+constexpr double kStage2Step = 0.0150;     // s per DSP stage-2 step (5-step sampling of the batch + kept-row update)
 constexpr double kBcStep = 0.0062;        // s per BC step (train slope)
-constexpr double kSamplePass = 0.0112;     // s per 5-step sampling pass on 256 samples
+constexpr double kSamplePass = 0.0103;     // s per 5-step sampling pass on 256 samples
 constexpr double kCellOverhead = 0.3;     // s per cell: process, normalisation, file writes
 // s per env step (physics + expert), BM_EnvStep CPU time; tasks not measured yet get 0.5 ms.
 double env_step(const std::string& task) {
