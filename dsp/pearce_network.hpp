@@ -83,6 +83,7 @@ class PearceNetwork {
   // denoising steps, so the first trunk layer's condition and time terms are computed once
   // (per call, resp. as one row) instead of as part of a per-sample product: this removes
   // two thirds of that layer's work per step.
+  // It also packs the trunk weights the denoising steps multiply by (PackedB: gemm's bits).
   // Call after forward_condition (eval) and before the first forward_denoiser_shared_time.
   void prepare_shared_condition(const nn::ParameterStore& store, PearceWorkspace& ws) const;
   void forward_denoiser_shared_time(const nn::ParameterStore& store, const nn::ConstRefRM& x, float t,

@@ -428,6 +428,7 @@ void PackedB::pack(const ConstRefRM& b, Op op_b) {
   const bool tb = op_b == Op::kTranspose;
   k_ = tb ? b.cols() : b.rows();
   n_ = tb ? b.rows() : b.cols();
+  if (k_ == 0 || n_ == 0) return;  // nothing to pack; gemm_packed handles the empty product
 #if defined(__AVX512F__)
   const Eigen::Index panels = (n_ + kNR - 1) / kNR;
   const std::size_t size = static_cast<std::size_t>(k_ * panels * kNR);

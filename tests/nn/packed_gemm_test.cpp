@@ -118,6 +118,16 @@ TEST(PackedGemm, PrepackedBGivesGemmsBits) {
   }
 }
 
+TEST(PackedGemm, PrepackedEmptyDepthGivesZerosOrKeepsC) {
+  PackedB packed;
+  packed.pack(MatRM(0, 7), Op::kNone);  // B is 0x7
+  MatRM c = MatRM::Constant(3, 7, 2.0f);
+  gemm_packed(MatRM(3, 0), Op::kNone, packed, c, true);
+  EXPECT_TRUE((c.array() == 2.0f).all());
+  gemm_packed(MatRM(3, 0), Op::kNone, packed, c, false);
+  EXPECT_TRUE((c.array() == 0.0f).all());
+}
+
 TEST(PackedGemm, PrepackedShapeMismatchIsNamed) {
   Rng rng(11);
   PackedB packed;
