@@ -170,8 +170,7 @@ void PearceNetwork::forward_condition(const nn::ParameterStore& store, const Con
 void PearceNetwork::fc_forward(const nn::ParameterStore& store, int k, const ConstRefRM& in, PearceWorkspace& ws,
                                bool training, bool packed) const {
   if (packed) {
-    ws.z[k].rowwise() = store.value(fc_[k].linear.bias()).row(0);
-    nn::gemm_packed(in, nn::Op::kNone, ws.packed_w[k - 1], ws.z[k], true);
+    fc_[k].linear.forward(store, ws.packed_w[k - 1], in, ws.z[k]);
   } else {
     fc_[k].linear.forward(store, in, ws.z[k]);
   }

@@ -139,6 +139,14 @@ void Linear::forward(const ParameterStore& store, const ConstRefRM& x, RefRM y) 
   gemm(x, Op::kNone, w, Op::kTranspose, y, true);
 }
 
+void Linear::forward(const ParameterStore& store, const PackedB& weight_t, const ConstRefRM& x, RefRM y) const {
+  DSP_ASSERT(x.cols() == in_ && y.cols() == out_ && y.rows() == x.rows() && weight_t.k() == in_ &&
+                 weight_t.n() == out_,
+             "Linear::forward (packed) shapes");
+  y.rowwise() = store.value(bias_).row(0);
+  gemm_packed(x, Op::kNone, weight_t, y, true);
+}
+
 void Linear::backward_params(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy) const {
   DSP_ASSERT(x.cols() == in_ && dy.cols() == out_ && dy.rows() == x.rows(), "Linear::backward shapes");
   auto dw = store.grad(weight_);

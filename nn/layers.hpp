@@ -16,6 +16,8 @@ namespace dspbench::nn {
 using RefRM = Eigen::Ref<MatRM>;
 using ConstRefRM = Eigen::Ref<const MatRM>;
 
+class PackedB;  // nn/gemm.hpp
+
 // y = x·Wᵀ + b with W stored out × in (PyTorch layout).
 class Linear {
  public:
@@ -26,6 +28,8 @@ class Linear {
   void init(ParameterStore& store, Rng& rng) const;
 
   void forward(const ParameterStore& store, const ConstRefRM& x, RefRM y) const;
+  // The same with Wᵀ already packed (PackedB of weight(), Op::kTranspose): the same bits.
+  void forward(const ParameterStore& store, const PackedB& weight_t, const ConstRefRM& x, RefRM y) const;
   // Writes dW = dyᵀ·x and db = Σ dy into the store's gradients.
   void backward_params(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy) const;
   // Part `part` of `parts` of backward_params on the calling thread (a range of dW's columns

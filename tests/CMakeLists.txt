@@ -50,14 +50,14 @@ set_tests_properties(paper_report PROPERTIES LABELS paper FIXTURES_REQUIRED pape
 add_test(NAME cluster_slurm COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm_test.sh $<TARGET_FILE:dspbench>)
 set_tests_properties(cluster_slurm PROPERTIES LABELS cluster TIMEOUT 900 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 
-# Every dspbench_micro case once, as a smoke test (Google Benchmark's JSON with its context block
-# is written beside; no timing is asserted anywhere).
 # The cache key's source digest (cmake/build_info.cmake) on a scratch tree.
 add_test(NAME source_digest
   COMMAND ${CMAKE_COMMAND} -DREPO=${CMAKE_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/source_digest_work
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/source_digest_test.cmake)
 set_tests_properties(source_digest PROPERTIES LABELS unit)
 
+# Every dspbench_micro case once, as a smoke test (Google Benchmark's JSON with its context block
+# is written beside; no timing is asserted anywhere).
 add_test(NAME micro_smoke
   COMMAND dspbench_micro --benchmark_min_time=0 --benchmark_format=json
           --benchmark_out=${CMAKE_BINARY_DIR}/micro_smoke.json --benchmark_out_format=json)
