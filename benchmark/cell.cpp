@@ -141,11 +141,15 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("filter_kept_fraction", filtered ? fixed(f.kept_fraction, 4) : "");
   c.emplace_back("filter_threshold", filtered ? fixed(f.threshold, 6) : "");
   c.emplace_back("demo_clean_transitions", std::to_string(demos.clean.size()));
-  c.emplace_back("demo_clean_attempts", std::to_string(demos.clean_attempts));
+  // Unknown statistics of a dataset-file subset (DemoSet) stay empty rather than wrong.
+  c.emplace_back("demo_clean_attempts", demos.clean_attempts >= 0 ? std::to_string(demos.clean_attempts) : "");
   c.emplace_back("demo_perturbed_transitions", std::to_string(demos.perturbed.size()));
   c.emplace_back("demo_perturbed_labelled", std::to_string(demos.perturbed.perturbed_count()));
-  c.emplace_back("demo_perturbed_episode_success", fixed(demos.perturbed_success_rate, 4));
-  c.emplace_back("demo_non_finite_episodes", std::to_string(demos.non_finite_episodes));
+  c.emplace_back("demo_perturbed_episode_success",
+                 std::isnan(demos.perturbed_success_rate) ? "" : fixed(demos.perturbed_success_rate, 4));
+  c.emplace_back("demo_non_finite_episodes",
+                 demos.non_finite_episodes >= 0 ? std::to_string(demos.non_finite_episodes) : "");
+  c.emplace_back("demo_source", demos.source);
   c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
   c.emplace_back("wall_seconds", fixed(wall, 2));
   c.emplace_back("config_hash", cell_key(config, profile));
@@ -171,6 +175,13 @@ std::string csv_escape(const std::string& field) {
 
 std::string to_csv(const std::vector<ResultRow>& rows) {
   DSP_DEMAND(!rows.empty(), "no result rows to write");
+  // One header for all rows: a row with other columns would be written misaligned.
+  for (size_t r = 1; r < rows.size(); ++r) {
+    bool same = rows[r].columns.size() == rows[0].columns.size();
+    for (size_t i = 0; same && i < rows[r].columns.size(); ++i)
+      same = rows[r].columns[i].first == rows[0].columns[i].first;
+    DSP_DEMAND(same, "result row " << r << " has other columns than row 0 (rows of different dspbench versions?)");
+  }
   std::string out;
   for (size_t i = 0; i < rows[0].columns.size(); ++i) out += (i ? "," : "") + csv_escape(rows[0].columns[i].first);
   out += "\n";

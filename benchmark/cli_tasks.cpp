@@ -115,6 +115,9 @@ Subcommand add_expert(CLI::App& app) {
               file.perturb_share = profile.perturb_share;
               file.clean_attempts = demos.clean_attempts;
               file.perturbed_success_rate = demos.perturbed_success_rate;
+              file.non_finite_episodes = demos.non_finite_episodes;
+              file.clean_attempt_ends = demos.clean_attempt_ends;
+              file.perturbed_final_success = demos.perturbed_final_success;
               file.clean = demos.clean;
               file.perturbed = demos.perturbed;
               write_dataset_file(a->save, file);

@@ -55,11 +55,7 @@ Subcommand add_train(CLI::App& app) {
                 DSP_DEMAND(file.perturb_share == profile.perturb_share,
                            "dataset '" << a->dataset << "' was written with perturb_share " << file.perturb_share
                                        << ", profile '" << profile.name << "' has " << profile.perturb_share);
-              given = std::make_unique<DemoSet>();
-              given->clean = first_episodes(file.clean, a->cell.clean, "--clean", a->dataset);
-              given->perturbed = first_episodes(file.perturbed, a->cell.perturbed, "--perturbed", a->dataset);
-              given->clean_attempts = file.clean_attempts;
-              given->perturbed_success_rate = file.perturbed_success_rate;
+              given = std::make_unique<DemoSet>(demos_from_file(file, a->cell.clean, a->cell.perturbed, a->dataset));
             }
             const CellRun run = run_cell(a->cell, profile, a->threads, given.get());
             // The filter log first, the row last: a result file implies its log.

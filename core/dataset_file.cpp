@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/provenance.hpp"
 
 namespace dspbench {
 
@@ -35,6 +36,13 @@ void append_set(std::string& out, const Dataset& d, const char* name) {
     for (int j = 0; j < d.act_dim(); ++j) out += "," + float_text(d.actions(i, j));
     out += "\n";
   }
+}
+
+template <class T>
+std::string join(const std::vector<T>& values) {
+  std::string out;
+  for (size_t i = 0; i < values.size(); ++i) out += (i ? "," : "") + std::to_string(int(values[i]));
+  return out;
 }
 
 template <class T>
@@ -102,6 +110,10 @@ std::string dataset_file_body(const DatasetFile& data) {
   out += "# perturbed_episodes=" + std::to_string(data.perturbed.episodes) + "\n";
   out += "# clean_attempts=" + std::to_string(data.clean_attempts) + "\n";
   out += "# perturbed_success_rate=" + double_text(data.perturbed_success_rate) + "\n";
+  if (data.non_finite_episodes >= 0) out += "# non_finite_episodes=" + std::to_string(data.non_finite_episodes) + "\n";
+  if (!data.clean_attempt_ends.empty()) out += "# clean_attempt_ends=" + join(data.clean_attempt_ends) + "\n";
+  if (!data.perturbed_final_success.empty())
+    out += "# perturbed_final_success=" + join(data.perturbed_final_success) + "\n";
   out += "# input_dim=" + std::to_string(input_dim) + "\n";
   out += "# act_dim=" + std::to_string(act_dim) + "\n";
   out += "set,episode,perturbed";
@@ -168,6 +180,41 @@ DatasetFile parse_dataset_body(const std::string& body, const std::string& path)
   DSP_DEMAND(parse_int(get("act_dim"), act_dim) && act_dim > 0 && act_dim <= kMaxDim,
              "dataset '" << path << "': act_dim '" << get("act_dim") << "' is not in [1, " << kMaxDim << "]");
   DSP_DEMAND(clean_episodes + perturbed_episodes > 0, "dataset '" << path << "' declares no episodes");
+  // The per-episode lines are optional (older files lack them); present, they must add up.
+  if (meta.count("non_finite_episodes"))
+    DSP_DEMAND(parse_int(get("non_finite_episodes"), d.non_finite_episodes) && d.non_finite_episodes >= 0,
+               "dataset '" << path << "': non_finite_episodes '" << get("non_finite_episodes") << "' is not a count");
+  if (meta.count("clean_attempt_ends")) {
+    const auto f = split(get("clean_attempt_ends"));
+    int previous = 0;
+    for (const auto& text : f) {
+      int end = 0;
+      DSP_DEMAND(parse_int(text, end) && end > previous && end <= d.clean_attempts,
+                 "dataset '" << path << "': clean_attempt_ends entry '" << text << "' does not rise from "
+                             << previous << " and stay within clean_attempts " << d.clean_attempts);
+      d.clean_attempt_ends.push_back(end);
+      previous = end;
+    }
+    DSP_DEMAND(int(d.clean_attempt_ends.size()) == clean_episodes,
+               "dataset '" << path << "': clean_attempt_ends has " << d.clean_attempt_ends.size() << " entries for "
+                           << clean_episodes << " clean episodes");
+  }
+  if (meta.count("perturbed_final_success")) {
+    int successes = 0;
+    for (const auto& text : split(get("perturbed_final_success"))) {
+      int flag = 0;
+      DSP_DEMAND(parse_int(text, flag) && (flag == 0 || flag == 1),
+                 "dataset '" << path << "': perturbed_final_success entry '" << text << "' is not 0 or 1");
+      d.perturbed_final_success.push_back(static_cast<uint8_t>(flag));
+      successes += flag;
+    }
+    DSP_DEMAND(int(d.perturbed_final_success.size()) == perturbed_episodes,
+               "dataset '" << path << "': perturbed_final_success has " << d.perturbed_final_success.size()
+                           << " entries for " << perturbed_episodes << " perturbed episodes");
+    DSP_DEMAND(std::abs(double(successes) / perturbed_episodes - d.perturbed_success_rate) < 1e-9,
+               "dataset '" << path << "': perturbed_final_success has " << successes << " of " << perturbed_episodes
+                           << " successful, but perturbed_success_rate is " << get("perturbed_success_rate"));
+  }
   DSP_DEMAND(have_header, "dataset '" << path << "' has no column header line (truncated?)");
   std::string expected = "set,episode,perturbed";
   for (int j = 0; j < input_dim; ++j) expected += ",in" + std::to_string(j);
@@ -223,7 +270,10 @@ void write_dataset_file(const std::string& path, const DatasetFile& data) {
 }
 
 DatasetFile read_dataset_file(const std::string& path) {
-  return parse_dataset_body(file_format::read_sealed(path, "dataset"), path);
+  const std::string body = file_format::read_sealed(path, "dataset");
+  DatasetFile file = parse_dataset_body(body, path);
+  file.digest = hex_digest(body);
+  return file;
 }
 
 Dataset first_episodes(const Dataset& data, int episodes, const std::string& flag, const std::string& path) {

@@ -1,9 +1,11 @@
 #include "data/demonstrations.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
+#include "core/dataset_file.hpp"
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/parallel.hpp"
@@ -150,7 +152,10 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
         std::fprintf(stderr, "dspbench: %s clean demonstration attempt %d: the physics state turned non-finite at step "
                      "%d; the attempt is dropped\n", spec.name.c_str(), attempts, e.non_finite_step);
       }
-      if (e.success_any) kept.push_back(std::move(e));
+      if (e.success_any) {
+        kept.push_back(std::move(e));
+        out.clean_attempt_ends.push_back(attempts);
+      }
       if (static_cast<int>(kept.size()) == o.clean_episodes) break;
     }
   }
@@ -174,10 +179,47 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
                      "the episode is kept up to that step\n", spec.name.c_str(), i, noisy[i].non_finite_step);
       }
     int successes = 0;
-    for (const auto& e : noisy) successes += e.success_final ? 1 : 0;
+    for (const auto& e : noisy) {
+      successes += e.success_final ? 1 : 0;
+      out.perturbed_final_success.push_back(e.success_final ? 1 : 0);
+    }
     out.perturbed_success_rate = double(successes) / o.perturbed_episodes;
   }
   out.perturbed = to_dataset(noisy, true, spec.policy_input_dim(), spec.act_dim);
+  return out;
+}
+
+DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const std::string& path) {
+  DemoSet out;
+  out.clean = first_episodes(file.clean, clean, "--clean", path);
+  out.perturbed = first_episodes(file.perturbed, perturbed, "--perturbed", path);
+  const bool whole = clean == file.clean.episodes && perturbed == file.perturbed.episodes;
+  if (clean == file.clean.episodes) {
+    out.clean_attempts = file.clean_attempts;
+  } else if (clean == 0 || !file.clean_attempt_ends.empty()) {
+    out.clean_attempts = clean > 0 ? file.clean_attempt_ends[clean - 1] : 0;
+  } else {
+    out.clean_attempts = -1;
+  }
+  if (!file.clean_attempt_ends.empty())
+    out.clean_attempt_ends.assign(file.clean_attempt_ends.begin(), file.clean_attempt_ends.begin() + clean);
+  if (perturbed == file.perturbed.episodes) {
+    out.perturbed_success_rate = file.perturbed_success_rate;
+  } else if (perturbed == 0 || !file.perturbed_final_success.empty()) {
+    int successes = 0;
+    for (int i = 0; i < perturbed; ++i) successes += file.perturbed_final_success[i];
+    out.perturbed_success_rate = perturbed > 0 ? double(successes) / perturbed : 0.0;
+  } else {
+    out.perturbed_success_rate = std::nan("");
+  }
+  if (!file.perturbed_final_success.empty())
+    out.perturbed_final_success.assign(file.perturbed_final_success.begin(),
+                                       file.perturbed_final_success.begin() + perturbed);
+  // Non-finite attempts are counted per file, not per episode.
+  out.non_finite_episodes = whole ? file.non_finite_episodes : -1;
+  out.source = "dataset " + path + " fnv1a64=" + file.digest + " seed=" + std::to_string(file.seed) +
+               " clean=" + std::to_string(clean) + "/" + std::to_string(file.clean.episodes) +
+               " perturbed=" + std::to_string(perturbed) + "/" + std::to_string(file.perturbed.episodes);
   return out;
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "core/dataset.hpp"
 
@@ -24,13 +25,25 @@ struct DemoOptions {
 struct DemoSet {
   Dataset clean;       // D: successful clean-expert episodes
   Dataset perturbed;   // D̃: perturbed episodes, kept whatever their outcome
+  // The statistics below are unknown (-1, NaN) for a subset of a dataset file that does not
+  // record them per episode (demos_from_file); result rows leave them empty then.
   int clean_attempts = 0;
   int non_finite_episodes = 0;  // clean attempts and perturbed episodes whose physics turned non-finite (logged)
   double perturbed_success_rate = 0;  // share of D̃ episodes successful at their final step
+  std::vector<int> clean_attempt_ends;           // per clean episode: attempts used up to and with it
+  std::vector<uint8_t> perturbed_final_success;  // per perturbed episode
+  // "generated", or which file and which of its episodes (demos_from_file): the result row
+  // records it, since the cell's seed alone no longer reproduces the data.
+  std::string source = "generated";
 };
 
 // Deterministic in `seed` whatever `threads` is.
 DemoSet generate_demonstrations(const DemoOptions& options);
+
+struct DatasetFile;
+// The first `clean` and `perturbed` episodes of a dataset file read from `path`; asking more
+// than it holds is an Error naming the flag (--clean, --perturbed) and the file.
+DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const std::string& path);
 
 // Seed of the i-th environment episode of a named stream ("demo.clean", "demo.perturbed", "eval").
 // Streams use disjoint derivations, so evaluation scenes never repeat demonstration scenes.

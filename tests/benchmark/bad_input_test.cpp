@@ -189,8 +189,14 @@ TEST(BadInput, DatasetFilesAreVersionedAndHoldOnlySoManyEpisodes) {
   ASSERT_EQ(run(cell + " --out " + dir + "/generated.csv").exit_code, 0);
   const auto from_file = row_of(dir + "/from_file.csv"), generated = row_of(dir + "/generated.csv");
   for (const char* column : {"success_rate", "final_loss", "mean_return", "demo_clean_transitions",
-                             "demo_perturbed_transitions", "demo_perturbed_labelled", "config_hash"})
+                             "demo_perturbed_transitions", "demo_perturbed_labelled", "demo_clean_attempts",
+                             "demo_perturbed_episode_success", "config_hash"})
     EXPECT_EQ(from_file.at(column), generated.at(column)) << column;
+  // The row says where its demonstrations came from: the seed no longer reproduces them alone.
+  EXPECT_EQ(generated.at("demo_source"), "generated");
+  EXPECT_EQ(from_file.at("demo_source").rfind("dataset " + data + " fnv1a64=", 0), 0u) << from_file.at("demo_source");
+  EXPECT_NE(from_file.at("demo_source").find(" seed=4 clean=2/3 perturbed=1/2"), std::string::npos);
+  EXPECT_EQ(from_file.at("demo_non_finite_episodes"), "");  // counted for the whole file only
 
   const std::string out = " --out " + dir + "/x.csv";
   std::string text = read_file(data);

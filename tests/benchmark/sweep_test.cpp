@@ -20,6 +20,7 @@
 #include "core/atomic_file.hpp"
 #include "core/file_format.hpp"
 #include "tests/benchmark/command.hpp"
+#include "tests/error_text.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
 
@@ -147,6 +148,16 @@ TEST(Grid, ShardsPartitionTheRunnableCells) {
   EXPECT_THROW(parse_shard("0/4"), Error);
   EXPECT_THROW(parse_shard("5/4"), Error);
   EXPECT_THROW(parse_shard("2"), Error);
+}
+
+TEST(Results, RowsWithOtherColumnsAreRefusedNotWrittenMisaligned) {
+  ResultRow a, b;
+  a.columns = {{"task", "NeedleReach"}, {"success_rate", "1.0000"}};
+  b.columns = {{"task", "NeedlePick"}, {"demo_source", "generated"}};
+  EXPECT_EQ(to_csv({a, a}), "task,success_rate\nNeedleReach,1.0000\nNeedleReach,1.0000\n");
+  EXPECT_NE(testing::error_text([&] { to_csv({a, b}); })
+                .find("result row 1 has other columns than row 0"),
+            std::string::npos);
 }
 
 TEST(Cache, PartialOrCorruptFilesAreNeverRead) {

@@ -135,5 +135,59 @@ TEST(DatasetFile, RoundTripsBitIdenticalAndRefusesMoreEpisodesThanItHolds) {
   EXPECT_NE(testing::error_text([&] { read_dataset_file(path); }).find(path + ":"), std::string::npos);
 }
 
+TEST(DatasetFile, PerEpisodeStatisticsRoundTripAndMustAddUp) {
+  DatasetFile file;
+  file.task = "NeedleReach";
+  file.noise = "gaussian";
+  file.clean_attempts = 5;
+  file.perturbed_success_rate = 1.0 / 3.0;
+  file.non_finite_episodes = 1;
+  file.clean_attempt_ends = {2, 5};
+  file.perturbed_final_success = {0, 1, 0};
+  file.clean = small_set(2, false);
+  file.perturbed = small_set(3, true);
+  const std::string path = temp_path("stats.dataset");
+  write_dataset_file(path, file);
+  const DatasetFile back = read_dataset_file(path);
+  EXPECT_EQ(back.non_finite_episodes, 1);
+  EXPECT_EQ(back.clean_attempt_ends, file.clean_attempt_ends);
+  EXPECT_EQ(back.perturbed_final_success, file.perturbed_final_success);
+  EXPECT_EQ(back.digest.size(), 16u);
+  EXPECT_NE(read_file(path).find("fnv1a64=" + back.digest), std::string::npos);
+
+  // A file written before the per-episode lines existed still reads; they are just unknown.
+  std::string body = dataset_file_body(file);
+  for (const char* key : {"# non_finite_episodes=", "# clean_attempt_ends=", "# perturbed_final_success="}) {
+    const size_t at = body.find(key);
+    body.erase(at, body.find('\n', at) + 1 - at);
+  }
+  write_file_atomically(path, file_format::seal("dataset", body, path));
+  const DatasetFile older = read_dataset_file(path);
+  EXPECT_EQ(older.non_finite_episodes, -1);
+  EXPECT_TRUE(older.clean_attempt_ends.empty());
+  EXPECT_TRUE(older.perturbed_final_success.empty());
+  EXPECT_EQ(older.clean.inputs, file.clean.inputs);
+
+  // Present, they must agree with the episode counts and the totals.
+  auto error_with = [&](const std::string& from, const std::string& to) {
+    std::string changed = dataset_file_body(file);
+    changed.replace(changed.find(from), from.size(), to);
+    write_file_atomically(path, file_format::seal("dataset", changed, path));
+    return testing::error_text([&] { read_dataset_file(path); });
+  };
+  EXPECT_NE(error_with("clean_attempt_ends=2,5", "clean_attempt_ends=2").find(
+                "dataset '" + path + "': clean_attempt_ends has 1 entries for 2 clean episodes"),
+            std::string::npos);
+  EXPECT_NE(error_with("clean_attempt_ends=2,5", "clean_attempt_ends=2,6").find(
+                "clean_attempt_ends entry '6' does not rise from 2 and stay within clean_attempts 5"),
+            std::string::npos);
+  EXPECT_NE(error_with("perturbed_final_success=0,1,0", "perturbed_final_success=1,1,0").find(
+                "perturbed_final_success has 2 of 3 successful, but perturbed_success_rate is 0.3333333333333333"),
+            std::string::npos);
+  EXPECT_NE(error_with("perturbed_final_success=0,1,0", "perturbed_final_success=0,2,0").find(
+                "perturbed_final_success entry '2' is not 0 or 1"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace dspbench

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
+#include "core/dataset_file.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
 
@@ -86,6 +88,54 @@ TEST(Demonstrations, EvaluationSeedsAreDisjointFromDemonstrationSeeds) {
     demo.insert(episode_seed(1, "demo.perturbed", i));
   }
   for (uint64_t i = 0; i < 2000; ++i) EXPECT_EQ(demo.count(episode_seed(1, "eval", i)), 0u);
+}
+
+TEST(Demonstrations, PerEpisodeStatisticsGiveTheStatisticsOfAFileSubset) {
+  const DemoSet all = generate_demonstrations(needle_reach(3, 4, "gaussian"));
+  ASSERT_EQ(all.clean_attempt_ends.size(), 3u);
+  EXPECT_EQ(all.clean_attempt_ends.back(), all.clean_attempts);
+  for (size_t i = 1; i < all.clean_attempt_ends.size(); ++i)
+    EXPECT_GT(all.clean_attempt_ends[i], all.clean_attempt_ends[i - 1]);
+  ASSERT_EQ(all.perturbed_final_success.size(), 4u);
+  int successes = 0;
+  for (uint8_t s : all.perturbed_final_success) successes += s;
+  EXPECT_DOUBLE_EQ(all.perturbed_success_rate, successes / 4.0);
+  EXPECT_EQ(all.source, "generated");
+
+  DatasetFile file;
+  file.task = "NeedleReach";
+  file.noise = "gaussian";
+  file.seed = 3;
+  file.clean_attempts = all.clean_attempts;
+  file.perturbed_success_rate = all.perturbed_success_rate;
+  file.non_finite_episodes = all.non_finite_episodes;
+  file.clean_attempt_ends = all.clean_attempt_ends;
+  file.perturbed_final_success = all.perturbed_final_success;
+  file.clean = all.clean;
+  file.perturbed = all.perturbed;
+  file.digest = "0123456789abcdef";
+
+  // A subset has the statistics generating that many episodes gives.
+  const DemoSet fewer = generate_demonstrations(needle_reach(2, 1, "gaussian"));
+  const DemoSet subset = demos_from_file(file, 2, 1, "reach.dataset");
+  EXPECT_EQ(subset.clean.inputs, fewer.clean.inputs);
+  EXPECT_EQ(subset.perturbed.actions, fewer.perturbed.actions);
+  EXPECT_EQ(subset.clean_attempts, fewer.clean_attempts);
+  EXPECT_DOUBLE_EQ(subset.perturbed_success_rate, fewer.perturbed_success_rate);
+  EXPECT_EQ(subset.non_finite_episodes, -1);  // counted per file only
+  EXPECT_EQ(subset.source, "dataset reach.dataset fnv1a64=0123456789abcdef seed=3 clean=2/3 perturbed=1/4");
+  EXPECT_EQ(demos_from_file(file, 3, 4, "reach.dataset").non_finite_episodes, all.non_finite_episodes);
+
+  // Without the per-episode lines (an older file) a subset's statistics are unknown, not the file's.
+  file.clean_attempt_ends.clear();
+  file.perturbed_final_success.clear();
+  const DemoSet unknown = demos_from_file(file, 2, 1, "reach.dataset");
+  EXPECT_EQ(unknown.clean_attempts, -1);
+  EXPECT_TRUE(std::isnan(unknown.perturbed_success_rate));
+  const DemoSet whole = demos_from_file(file, 3, 4, "reach.dataset");
+  EXPECT_EQ(whole.clean_attempts, all.clean_attempts);
+  EXPECT_DOUBLE_EQ(whole.perturbed_success_rate, all.perturbed_success_rate);
+  EXPECT_EQ(demos_from_file(file, 0, 0, "reach.dataset").clean_attempts, 0);
 }
 
 TEST(Demonstrations, BadRequestsAreExplained) {
