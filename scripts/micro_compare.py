@@ -7,7 +7,8 @@ them in rounds and reports, per benchmark and binary, the fastest and the median
 
   scripts/micro_compare.py ab [--rounds 3] [--filter REGEX] BIN [BIN ...]
       each round runs every BIN (dspbench_micro builds, e.g. before/after a change) once with
-      --benchmark_repetitions=3
+      --benchmark_repetitions=3; besides the fastest and median repetition it prints the median
+      over rounds of each round's median divided by the first BIN's (with its range)
 
   scripts/micro_compare.py torch [--rounds 3] [--reference PATH] BIN
       each round runs BIN's stage-1, sampling and stage-2 cases and BM_FmaPeak, then the
@@ -48,15 +49,23 @@ def run_micro(binary, regex):
 
 def ab(args):
     results = collections.defaultdict(list)
+    # Per round and binary, the median repetition: the ratio of two binaries within a round
+    # cancels the drift between rounds, which is larger than most changes worth measuring.
+    round_medians = collections.defaultdict(list)
     for _ in range(args.rounds):
         for binary in args.binaries:
             for name, values in run_micro(binary, args.filter).items():
                 results[(name, binary)].extend(values)
+                round_medians[(name, binary)].append(statistics.median(values))
     for name in sorted({name for name, _ in results}):
         print(name)
+        first = round_medians[(name, args.binaries[0])]
         for binary in args.binaries:
             v = results[(name, binary)]
-            print(f"  {binary:48s} fastest {min(v):9.3f}  median {statistics.median(v):9.3f}  (n={len(v)})")
+            ratios = [mine / ref for mine, ref in zip(round_medians[(name, binary)], first)]
+            print(f"  {binary:48s} fastest {min(v):9.3f}  median {statistics.median(v):9.3f}  (n={len(v)})"
+                  f"  paired ratio to the first {statistics.median(ratios):.3f}"
+                  f" [{min(ratios):.3f}, {max(ratios):.3f}]")
 
 
 def torch(args):
