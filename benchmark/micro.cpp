@@ -4,6 +4,7 @@
 //   BM_Stage2Step  sampling + per-sample error + mean threshold + masked update
 //   BM_EnvStep     one env step (48 physics substeps) per registered task
 //   BM_FmaPeak     this core's fp32 FMA peak, the reference of every "% of peak"
+//   BM_Gemm        one GEMM of the step's shapes; BM_Stage1Gemms all of a stage-1 step's
 // Arguments are named obs/act/threads; --benchmark_format=json adds Google Benchmark's
 // context block (date, host, CPU, build type).
 #include <benchmark/benchmark.h>
@@ -21,6 +22,7 @@
 #include "envs/env.hpp"
 #include "nn/compute_threads.hpp"
 #include "nn/gemm.hpp"
+#include "nn/parameter_store.hpp"
 
 namespace dspbench {
 namespace {
@@ -135,6 +137,64 @@ BENCHMARK(BM_Gemm)
     ->Args({5, 518, 256, 1, 0})     // head dW
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+
+// Only the matrix products of one stage-1 step (obs 19, act 5), each on operands of its own
+// like in the step, without the optimiser, normalisation, activations and copies: the floor
+// below which no change outside the GEMM kernel can bring BM_Stage1Step.
+// {m, n, k, op(a) transposed, op(b) transposed}, in the step's order.
+constexpr int kStage1Gemms[][5] = {
+    // forward: condition net, action embedding, three trunk layers, head
+    {256, 128, 19, 0, 1}, {256, 128, 128, 0, 1}, {256, 128, 5, 0, 1}, {256, 128, 128, 0, 1},
+    {256, 512, 384, 0, 1}, {256, 512, 518, 0, 1}, {256, 512, 518, 0, 1}, {256, 5, 518, 0, 1},
+    // input gradients (the first trunk layer's only for its embedding and condition columns)
+    {256, 512, 5, 0, 0}, {256, 512, 512, 0, 0}, {256, 512, 512, 0, 0}, {256, 128, 512, 0, 0},
+    {256, 128, 512, 0, 0}, {256, 128, 128, 0, 0}, {256, 128, 128, 0, 0},
+    // weight gradients
+    {5, 518, 256, 1, 0}, {512, 518, 256, 1, 0}, {512, 518, 256, 1, 0}, {512, 384, 256, 1, 0},
+    {128, 128, 256, 1, 0}, {128, 5, 256, 1, 0}, {128, 128, 256, 1, 0}, {128, 19, 256, 1, 0}};
+
+void BM_Stage1Gemms(benchmark::State& state) {
+  nn::set_compute_threads(static_cast<int>(state.range(0)));
+  // All operands in one arena on huge pages, as the step's parameters and activations are.
+  Eigen::Index floats = 0;
+  double flops = 0;
+  for (const auto& g : kStage1Gemms) {
+    const Eigen::Index m = g[0], n = g[1], k = g[2];
+    floats += (m * k + k * n + m * n + 15) / 16 * 16 * 3;
+    flops += 2.0 * static_cast<double>(m * n * k);
+  }
+  nn::FloatBuffer arena(static_cast<size_t>(floats));
+  Rng rng(4);
+  for (float& x : arena) x = static_cast<float>(rng.uniform(-1.0, 1.0));
+  struct Product {
+    nn::MapRM a, b, c;
+    bool ta, tb;
+  };
+  std::vector<Product> products;
+  float* next = arena.data();
+  auto carve = [&](Eigen::Index rows, Eigen::Index cols) {
+    nn::MapRM view(next, rows, cols);
+    next += (rows * cols + 15) / 16 * 16;
+    return view;
+  };
+  for (const auto& g : kStage1Gemms) {
+    const Eigen::Index m = g[0], n = g[1], k = g[2];
+    const bool ta = g[3] != 0, tb = g[4] != 0;
+    nn::MapRM a = ta ? carve(k, m) : carve(m, k);
+    nn::MapRM b = tb ? carve(n, k) : carve(k, n);
+    products.push_back({a, b, carve(m, n), ta, tb});
+  }
+  for (auto _ : state) {
+    for (auto& p : products)
+      nn::gemm(p.a, p.ta ? nn::Op::kTranspose : nn::Op::kNone, p.b, p.tb ? nn::Op::kTranspose : nn::Op::kNone, p.c,
+               false);
+    benchmark::ClobberMemory();
+  }
+  state.counters["GFLOPs"] =
+      benchmark::Counter(flops * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate,
+                         benchmark::Counter::kIs1000);
+}
+BENCHMARK(BM_Stage1Gemms)->ArgNames({"threads"})->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_EnvStep(benchmark::State& state, std::string task) {
   auto env = make_env(task);
