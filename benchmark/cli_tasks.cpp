@@ -108,19 +108,7 @@ Subcommand add_expert(CLI::App& app) {
               demo.seed = a->seed;
               demo.threads = a->threads;
               const DemoSet demos = generate_demonstrations(demo);
-              DatasetFile file;
-              file.task = spec.name;
-              file.noise = demo.noise;
-              file.seed = a->seed;
-              file.perturb_share = profile.perturb_share;
-              file.clean_attempts = demos.clean_attempts;
-              file.perturbed_success_rate = demos.perturbed_success_rate;
-              file.non_finite_episodes = demos.non_finite_episodes;
-              file.clean_attempt_ends = demos.clean_attempt_ends;
-              file.perturbed_final_success = demos.perturbed_final_success;
-              file.clean = demos.clean;
-              file.perturbed = demos.perturbed;
-              write_dataset_file(a->save, file);
+              write_dataset_file(a->save, dataset_file_of(demos, demo));
               std::printf("%s: %d clean episodes (%d transitions, %d attempts), %d perturbed (%d transitions) -> %s\n",
                           spec.name.c_str(), demos.clean.episodes, demos.clean.size(), demos.clean_attempts,
                           demos.perturbed.episodes, demos.perturbed.size(), a->save.c_str());

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <numeric>
 
-#include "core/dataset_file.hpp"
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/parallel.hpp"
@@ -187,6 +186,22 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
   }
   out.perturbed = to_dataset(noisy, true, spec.policy_input_dim(), spec.act_dim);
   return out;
+}
+
+DatasetFile dataset_file_of(const DemoSet& demos, const DemoOptions& options) {
+  DatasetFile file;
+  file.task = options.task;
+  file.noise = options.noise;
+  file.seed = options.seed;
+  file.perturb_share = options.perturb_share;
+  file.clean_attempts = demos.clean_attempts;
+  file.perturbed_success_rate = demos.perturbed_success_rate;
+  file.non_finite_episodes = demos.non_finite_episodes;
+  file.clean_attempt_ends = demos.clean_attempt_ends;
+  file.perturbed_final_success = demos.perturbed_final_success;
+  file.clean = demos.clean;
+  file.perturbed = demos.perturbed;
+  return file;
 }
 
 DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const std::string& path) {

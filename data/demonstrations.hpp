@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/dataset.hpp"
+#include "core/dataset_file.hpp"
 
 namespace dspbench {
 
@@ -40,7 +41,9 @@ struct DemoSet {
 // Deterministic in `seed` whatever `threads` is.
 DemoSet generate_demonstrations(const DemoOptions& options);
 
-struct DatasetFile;
+// What `dspbench expert --save` writes: `demos` as generated with `options`, per-episode
+// statistics included.
+DatasetFile dataset_file_of(const DemoSet& demos, const DemoOptions& options);
 // The first `clean` and `perturbed` episodes of a dataset file read from `path`; asking more
 // than it holds is an Error naming the flag (--clean, --perturbed) and the file.
 DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const std::string& path);

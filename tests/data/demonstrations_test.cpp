@@ -102,18 +102,10 @@ TEST(Demonstrations, PerEpisodeStatisticsGiveTheStatisticsOfAFileSubset) {
   EXPECT_DOUBLE_EQ(all.perturbed_success_rate, successes / 4.0);
   EXPECT_EQ(all.source, "generated");
 
-  DatasetFile file;
-  file.task = "NeedleReach";
-  file.noise = "gaussian";
-  file.seed = 3;
-  file.clean_attempts = all.clean_attempts;
-  file.perturbed_success_rate = all.perturbed_success_rate;
-  file.non_finite_episodes = all.non_finite_episodes;
-  file.clean_attempt_ends = all.clean_attempt_ends;
-  file.perturbed_final_success = all.perturbed_final_success;
-  file.clean = all.clean;
-  file.perturbed = all.perturbed;
-  file.digest = "0123456789abcdef";
+  DatasetFile file = dataset_file_of(all, needle_reach(3, 4, "gaussian"));
+  EXPECT_EQ(file.seed, 3u);
+  EXPECT_EQ(file.clean_attempt_ends, all.clean_attempt_ends);
+  file.digest = "0123456789abcdef";  // read_dataset_file's part
 
   // A subset has the statistics generating that many episodes gives.
   const DemoSet fewer = generate_demonstrations(needle_reach(2, 1, "gaussian"));
