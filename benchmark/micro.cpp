@@ -155,12 +155,14 @@ constexpr int kStage1Gemms[][5] = {
 
 void BM_Stage1Gemms(benchmark::State& state) {
   nn::set_compute_threads(static_cast<int>(state.range(0)));
-  // All operands in one arena on huge pages, as the step's parameters and activations are.
+  // All operands in one arena on huge pages, as the step's parameters and activations are;
+  // each starts on a 64-byte boundary.
+  const auto padded = [](Eigen::Index rows, Eigen::Index cols) { return (rows * cols + 15) / 16 * 16; };
   Eigen::Index floats = 0;
   double flops = 0;
   for (const auto& g : kStage1Gemms) {
     const Eigen::Index m = g[0], n = g[1], k = g[2];
-    floats += (m * k + k * n + m * n + 15) / 16 * 16 * 3;
+    floats += padded(m, k) + padded(k, n) + padded(m, n);
     flops += 2.0 * static_cast<double>(m * n * k);
   }
   nn::FloatBuffer arena(static_cast<size_t>(floats));
@@ -168,13 +170,13 @@ void BM_Stage1Gemms(benchmark::State& state) {
   for (float& x : arena) x = static_cast<float>(rng.uniform(-1.0, 1.0));
   struct Product {
     nn::MapRM a, b, c;
-    bool ta, tb;
+    nn::Op op_a, op_b;
   };
   std::vector<Product> products;
   float* next = arena.data();
   auto carve = [&](Eigen::Index rows, Eigen::Index cols) {
     nn::MapRM view(next, rows, cols);
-    next += (rows * cols + 15) / 16 * 16;
+    next += padded(rows, cols);
     return view;
   };
   for (const auto& g : kStage1Gemms) {
@@ -182,12 +184,11 @@ void BM_Stage1Gemms(benchmark::State& state) {
     const bool ta = g[3] != 0, tb = g[4] != 0;
     nn::MapRM a = ta ? carve(k, m) : carve(m, k);
     nn::MapRM b = tb ? carve(n, k) : carve(k, n);
-    products.push_back({a, b, carve(m, n), ta, tb});
+    products.push_back({a, b, carve(m, n), ta ? nn::Op::kTranspose : nn::Op::kNone,
+                        tb ? nn::Op::kTranspose : nn::Op::kNone});
   }
   for (auto _ : state) {
-    for (auto& p : products)
-      nn::gemm(p.a, p.ta ? nn::Op::kTranspose : nn::Op::kNone, p.b, p.tb ? nn::Op::kTranspose : nn::Op::kNone, p.c,
-               false);
+    for (auto& p : products) nn::gemm(p.a, p.op_a, p.b, p.op_b, p.c, false);
     benchmark::ClobberMemory();
   }
   state.counters["GFLOPs"] =
