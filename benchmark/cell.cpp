@@ -140,6 +140,13 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("filter_precision", filtered ? fixed(f.precision, 4) : "");
   c.emplace_back("filter_kept_fraction", filtered ? fixed(f.kept_fraction, 4) : "");
   c.emplace_back("filter_threshold", filtered ? fixed(f.threshold, 6) : "");
+  // The whole of stage 2: what share of its samples the loss saw, of D̃'s samples, and mean γ.
+  const Stage2Summary& s2 = outcome.stage2;
+  const bool dsp_stage2 = outcome.has_filter && s2.samples > 0;
+  c.emplace_back("stage2_kept_fraction", dsp_stage2 ? fixed(double(s2.kept) / double(s2.samples), 4) : "");
+  c.emplace_back("stage2_perturbed_kept_fraction",
+                 dsp_stage2 && s2.perturbed_set ? fixed(double(s2.perturbed_set_kept) / double(s2.perturbed_set), 4) : "");
+  c.emplace_back("stage2_threshold_mean", s2.threshold_count ? fixed(s2.threshold_sum / double(s2.threshold_count), 6) : "");
   c.emplace_back("demo_clean_transitions", std::to_string(demos.clean.size()));
   // Unknown statistics of a dataset-file subset (DemoSet) stay empty rather than wrong.
   c.emplace_back("demo_clean_attempts", demos.clean_attempts >= 0 ? std::to_string(demos.clean_attempts) : "");
@@ -194,11 +201,12 @@ std::string to_csv(const std::vector<ResultRow>& rows) {
 
 std::string filter_log_csv(const std::vector<FilterMetrics>& log) {
   std::ostringstream out;
-  out << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
+  out << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold,"
+         "clean_set_scored\n";
   for (const auto& m : log)
     out << m.step << "," << m.seen << "," << m.perturbed_seen << "," << m.dropped << "," << m.perturbed_dropped << ","
         << fixed(m.recall, 4) << "," << fixed(m.accuracy, 4) << "," << fixed(m.precision, 4) << ","
-        << fixed(m.kept_fraction, 4) << "," << fixed(m.threshold, 6) << "\n";
+        << fixed(m.kept_fraction, 4) << "," << fixed(m.threshold, 6) << "," << m.clean_set_scored << "\n";
   return out.str();
 }
 

@@ -19,7 +19,7 @@ struct CellConfig {
   std::string noise = "none";
   std::string threshold = "mean";  // recorded as "none" for methods without a filter
   std::string mode = "online";
-  bool filter_clean = true;
+  bool filter_clean = false;       // TrainOptions::filter_clean: only D̃ is filtered by default
   uint64_t seed = 1;
 
   // Checks names and counts; throws Error naming the offending flag.

@@ -18,7 +18,7 @@ Subcommand add_threshold(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("threshold", "Compute a filter threshold over a list of errors");
-  sub->add_option("--method", a->method, "mean, strict, loose, otsu, gmm or kmeans")->required();
+  sub->add_option("--method", a->method, "mean, strict (mu - sigma), strict_var (mu - sigma^2), loose, otsu, gmm or kmeans")->required();
   sub->add_option("--errors", a->errors, "One error per line, or a CSV with an 'error' column")->required();
   sub->add_flag("--json", a->json, "Print {\"method\", \"threshold\", \"n\"}");
   return {sub, [a] {

@@ -26,10 +26,10 @@ Subcommand add_train(CLI::App& app) {
   sub->add_option("--clean", a->cell.clean, "Clean episodes N")->required();
   sub->add_option("--perturbed", a->cell.perturbed, "Perturbed episodes Ñ")->capture_default_str();
   sub->add_option("--noise", a->cell.noise, "gaussian, uniform, poisson, type1, type2 or type3")->capture_default_str();
-  sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, loose, otsu, gmm, kmeans)")
+  sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, strict_var, loose, otsu, gmm, kmeans)")
       ->capture_default_str();
   sub->add_option("--mode", a->cell.mode, "DSP filtering mode: online or offline")->capture_default_str();
-  sub->add_option("--filter-clean", a->cell.filter_clean, "Score and drop clean samples of a mixed batch too")
+  sub->add_option("--filter-clean", a->cell.filter_clean, "DSP: let samples of the clean set D be dropped too (default false: only D̃ is filtered, as the paper writes)")
       ->capture_default_str();
   sub->add_option("--seed", a->cell.seed, "Seed of everything in the cell")->required();
   sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();

@@ -71,6 +71,38 @@ std::string identity_text(const CellConfig& c) {
   return canonical_text(all);
 }
 
+// A block's `trajectory_type`: which trajectory-level type its noise "trajectory" means, per task
+// (the paper's filter_modes and mixes tables do not name it; their numbers match noise_types'
+// Type 1 for five tasks and Type 2 for PegTransfer).
+struct TrajectoryTypes {
+  bool declared = false;
+  std::string fallback;
+  std::map<std::string, std::string> by_task;
+  const std::string& of(const std::string& task) const {
+    const auto it = by_task.find(task);
+    return it == by_task.end() ? fallback : it->second;
+  }
+};
+
+TrajectoryTypes trajectory_types_of(const toml::table& block, const std::string& source) {
+  TrajectoryTypes out;
+  const toml::node* node = block.get("trajectory_type");
+  if (!node) return out;
+  const auto* table = node->as_table();
+  DSP_DEMAND(table, where(source, *node) << ": 'trajectory_type' must be a table, e.g. { default = \"type1\", PegTransfer = \"type2\" }");
+  out.declared = true;
+  for (const auto& [key, value] : *table) {
+    const std::string name(key.str());
+    const auto type = value.value_exact<std::string>();
+    DSP_DEMAND(type && trajectory_type(*type) > 0,
+               where(source, value) << ": trajectory_type." << name << " must be \"type1\", \"type2\" or \"type3\"");
+    if (name == "default") out.fallback = *type;
+    else out.by_task[name] = *type;
+  }
+  DSP_DEMAND(!out.fallback.empty(), where(source, *node) << ": 'trajectory_type' needs a 'default' type");
+  return out;
+}
+
 bool is_registered(const std::string& task) {
   for (const auto& entry : task_registry())
     if (entry.name == task) return true;
@@ -174,11 +206,12 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       DSP_DEMAND(block, where(source, block_node) << ": [[artefact.cells]] must be a table");
       const std::string at = where(source, block_node);
       for (const auto& [key, value] : *block) {
-        static const std::set<std::string> known = {"tasks", "mixes", "noise", "methods", "threshold",
-                                                    "mode", "label", "paper", "filter_clean"};
+        static const std::set<std::string> known = {"tasks", "mixes", "noise", "methods", "threshold", "mode",
+                                                    "label", "paper", "filter_clean", "trajectory_type"};
         DSP_DEMAND(known.count(std::string(key.str())),
                    where(source, value) << ": unknown cell key '" << key.str()
-                                        << "' (known: tasks, mixes, noise, methods, threshold, mode, label, paper, filter_clean)");
+                                        << "' (known: tasks, mixes, noise, methods, threshold, mode, label, paper, "
+                                           "filter_clean, trajectory_type)");
       }
       std::vector<std::string> tasks = strings_of(*block, "tasks", source, {});
       DSP_DEMAND(!tasks.empty(), at << ": a cell block needs 'tasks'");
@@ -204,7 +237,18 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       const auto modes = strings_of(*block, "mode", source, {"online"});
       const std::string label = (*block)["label"].value_or(std::string());
       const std::string paper = (*block)["paper"].value_or(std::string());
-      const bool filter_clean = (*block)["filter_clean"].value_or(true);
+      bool filter_clean = false;  // only D̃ is filtered, as the paper writes (TrainOptions::filter_clean)
+      if (const toml::node* node = block->get("filter_clean")) {
+        const auto value = node->value_exact<bool>();
+        DSP_DEMAND(value, where(source, *node) << ": 'filter_clean' must be true or false");
+        filter_clean = *value;
+      }
+      const TrajectoryTypes trajectory = trajectory_types_of(*block, source);
+      for (const auto& [task, type] : trajectory.by_task)
+        DSP_DEMAND(std::find(paper_tasks().begin(), paper_tasks().end(), task) != paper_tasks().end(),
+                   at << ": trajectory_type: " << unknown_name_message("task", task, paper_tasks()));
+      if (std::find(noises.begin(), noises.end(), "trajectory") != noises.end())
+        DSP_DEMAND(trajectory.declared, at << ": noise 'trajectory' needs 'trajectory_type' = { default = \"type1\", <task> = ... }");
       // A block expands to the product of its lists; a runaway one is a typo, not a plan.
       const double expanded = double(tasks.size()) * mixes.size() * noises.size() * methods.size() *
                               thresholds.size() * modes.size();
@@ -223,7 +267,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                   c.method = method;
                   c.clean = clean;
                   c.perturbed = perturbed;
-                  c.noise = perturbed > 0 ? noise : "none";
+                  c.noise = perturbed > 0 ? (noise == "trajectory" ? trajectory.of(task) : noise) : "none";
                   c.threshold = threshold == "paper" ? (trajectory_type(c.noise) > 0 ? "strict" : "mean") : threshold;
                   c.mode = mode;
                   c.filter_clean = filter_clean;
@@ -243,6 +287,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                   cell.label = label.empty() ? default_label(c) : fill(label);
                   cell.paper_key = replace_all(fill(paper), "{label}", cell.label);
                   cell.skip_reason = skip_reason(c);
+                  cell.declared_noise = perturbed > 0 ? noise : "none";
                   if (seen.insert(identity_text(c)).second) artefact.cells.push_back(cell);
                 }
     }
@@ -367,7 +412,10 @@ double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
     train = p.dp_steps * cost::kDiffusionStep * scale;
     inference_per_call = cost::kSamplePass * width * eval_share;
   } else {
-    train = (p.dsp_stage1_steps * cost::kDiffusionStep + p.dsp_stage2_steps * cost::kStage2Step) * scale;
+    // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
+    const bool scored = c.perturbed > 0 || c.filter_clean;
+    train = (p.dsp_stage1_steps * cost::kDiffusionStep + p.dsp_stage2_steps * (scored ? cost::kStage2Step : cost::kDiffusionStep)) *
+            scale;
     inference_per_call = cost::kSamplePass * width * eval_share;
   }
   const double env = cost::env_step(c.task);

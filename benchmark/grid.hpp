@@ -16,6 +16,7 @@ struct GridCell {
   std::string label;              // column label in the artefact's table, e.g. "Perturbed"
   std::string paper_key;          // report::reported_key form, or empty
   std::string skip_reason;        // empty when the cell can run with the registered tasks
+  std::string declared_noise;     // as the grid names it: "trajectory" resolves per task (trajectory_type)
 };
 
 struct Artefact {

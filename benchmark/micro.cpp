@@ -1,7 +1,7 @@
 // dspbench_micro: Google Benchmark cases for the hot paths.
 //   BM_Stage1Step  one DSP stage-1 training step (forward, backward, AdamW, EMA)
 //   BM_Sample5     one 5-step DDPM sampling pass over a batch
-//   BM_Stage2Step  sampling + per-sample error + mean threshold + masked update
+//   BM_Stage2Step  sampling + per-sample error + the method's filter (mean threshold, D̃ half the batch) + masked update
 //   BM_EnvStep     one env step (48 physics substeps) per registered task
 //   BM_FmaPeak     this core's fp32 FMA peak, the reference of every "% of peak"
 //   BM_Gemm        one GEMM of the step's shapes; BM_Stage1Gemms all of a stage-1 step's
@@ -18,6 +18,7 @@
 
 #include "core/rng.hpp"
 #include "dsp/diffusion_model.hpp"
+#include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
 #include "nn/compute_threads.hpp"
@@ -66,13 +67,16 @@ void BM_Sample5(benchmark::State& state) {
 void BM_Stage2Step(benchmark::State& state) {
   set_threads(state);
   Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  std::vector<double> errors(kBatch);
+  std::vector<double> errors(kBatch), scratch;
   std::vector<float> weights(kBatch);
+  // Half the batch from D̃, as a (25,25) mix draws it; the method's own filter (dsp/stage2_filter.hpp).
+  std::vector<uint8_t> droppable(kBatch);
+  for (int i = 0; i < kBatch; ++i) droppable[i] = i % 2;
+  const auto& mean = thresholds::find_threshold("mean");
   for (auto _ : state) {
     f.model->sample(f.obs, f.predicted, f.rng, true);
-    for (int i = 0; i < kBatch; ++i) errors[i] = (f.predicted.row(i) - f.act.row(i)).squaredNorm();
-    const double gamma = thresholds::mean_threshold(errors);
-    for (int i = 0; i < kBatch; ++i) weights[i] = thresholds::keeps(errors[i], gamma) ? 1.0f : 0.0f;
+    dsp::action_errors(f.predicted, f.act, errors);
+    dsp::filter_samples(mean, errors, droppable, weights, scratch);
     benchmark::DoNotOptimize(f.model->train_step(f.obs, f.act, weights.data(), f.rng));
   }
 }

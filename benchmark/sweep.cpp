@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -286,14 +287,19 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   std::map<std::string, report::PaperValue> reported;
   if (file_exists(reported_path)) reported = report::read_reported(reported_path);
 
-  auto setting_of = [](const CellConfig& c) {
-    return "(" + std::to_string(c.clean) + "," + std::to_string(c.perturbed) + ") " + (c.perturbed ? c.noise : "clean");
+  // A row names the noise as the grid declares it, so "trajectory" cells of different types per
+  // task share one setting (and one aggregate).
+  auto setting_of = [](const GridCell& g) {
+    const CellConfig& c = g.config;
+    return "(" + std::to_string(c.clean) + "," + std::to_string(c.perturbed) + ") " +
+           (c.perturbed ? (g.declared_noise.empty() ? c.noise : g.declared_noise) : "clean");
   };
   auto table_cell = [&](const GridCell& g) {
     const CellConfig& c = g.config;
     const KeyValues id = c.identity();
     report::TableCell t;
-    t.setting = setting_of(c);
+    t.setting = setting_of(g);
+    t.filter_clean = c.filter_clean;
     t.method_label = g.label;
     t.task = c.task;
     t.method = c.method;
@@ -316,13 +322,14 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   for (const auto& cell : artefact.cells) {
     spec.cells.push_back(table_cell(cell));
     row_cells.push_back(&cell);
-    const auto group = std::make_pair(setting_of(cell.config), cell.label);
+    const auto group = std::make_pair(setting_of(cell), cell.label);
     if (!groups.count(group)) {
       group_order.push_back(group);
       groups[group] = spec.cells.back();
       groups[group].task.clear();
     }
     groups[group].tasks.push_back(cell.config.task);
+    if (cell.config.noise != groups[group].noise) groups[group].task_noise[cell.config.task] = cell.config.noise;
     group_keys[group].insert(replace_task(cell.paper_key, cell.config.task));
   }
   for (const auto& group : group_order) {
@@ -336,7 +343,8 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
 
   std::ostringstream out;
   out << "artefact,setting,method,task,clean,perturbed,noise,threshold,mode,status,n_runs,n_failed,iqm,ci_low,ci_high,"
-         "paper,paper_ci,paper_key\n";
+         "paper,paper_ci,paper_key,stage2_kept_fraction,stage2_perturbed_kept_fraction,stage2_threshold,mark\n";
+  auto number = [](double x) { return std::isfinite(x) ? fixed4(x) : std::string(); };
   for (size_t i = 0; i < cells.size(); ++i) {
     const report::AggregatedCell& a = cells[i];
     const bool aggregate = i >= row_cells.size();
@@ -356,7 +364,9 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
         << (aggregate ? "" : std::to_string(t.perturbed)) << "," << (aggregate ? "" : t.noise) << ","
         << (aggregate ? "" : t.threshold) << "," << (aggregate ? "" : t.mode) << "," << csv_escape(status) << ","
         << a.runs * std::max(a.n_tasks, 1) << "," << a.failed << "," << stats << "," << paper << ","
-        << csv_escape(a.has_paper ? t.paper_key : (aggregate ? "" : t.paper_key)) << "\n";
+        << csv_escape(a.has_paper ? t.paper_key : (aggregate ? "" : t.paper_key)) << "," << number(a.stage2_kept) << ","
+        << number(a.stage2_perturbed_kept) << "," << (std::isfinite(a.stage2_threshold) ? std::to_string(a.stage2_threshold) : "")
+        << "," << csv_escape(a.mark) << "\n";
   }
   const std::string dir = results_dir + "/artefacts";
   make_directories(dir);
@@ -367,7 +377,7 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   if (artefact.kind == "figure") {
     std::ostringstream data;
     data << "task,noise,threshold,mode,seed,step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,"
-            "precision,kept_fraction,threshold_value\n";
+            "precision,kept_fraction,threshold_value,clean_set_scored\n";
     for (const auto& cell : artefact.cells) {
       if (cell.config.method != "dsp" || !cell.skip_reason.empty()) continue;
       for (uint64_t seed : profile.seeds) {

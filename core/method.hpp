@@ -18,9 +18,11 @@ class Rng;
 struct TrainOptions {
   std::string threshold = "mean";   // a name from the threshold registry
   std::string mode = "online";      // "online" or "offline"
-  // Whether clean samples of a mixed stage-2 batch are scored and can be dropped too. The paper
-  // filters the whole mixed batch, so the default is true.
-  bool filter_clean = true;
+  // Whether samples of the clean set D can be dropped too. The paper filters "the state action
+  // pair (o'_m, a'_m) in the noisy data set" D̃, with γ computed on the mixed batch (online) or on
+  // D̃ scored once (offline), so the default is false: only D̃ is filtered. True is the other
+  // reading (every sample of the mixed batch, or D ∪ D̃ offline, can be dropped).
+  bool filter_clean = false;
 };
 
 // Filter quality over a window of stage-2 steps (or the single offline pass).
@@ -33,8 +35,22 @@ struct FilterMetrics {
   double recall = 0;          // perturbed dropped / perturbed seen
   double accuracy = 0;        // (perturbed dropped + clean kept) / seen
   double precision = 0;       // perturbed dropped / dropped
-  double kept_fraction = 0;
+  double kept_fraction = 0;   // of the samples that could be dropped (D̃ only, unless filter_clean)
   double threshold = 0;       // mean threshold value over the window's batches
+  long clean_set_scored = 0;  // samples of D that could be dropped (0 unless filter_clean)
+};
+
+// The whole of stage 2 (online: every batch; offline: the training set after the one pass).
+// What the loss saw, not only the filter: a threshold that drops (almost) everything turns DSP
+// into its stage-1 policy (or, with only D̃ filtered, into training on D alone), and a table
+// must be able to say so.
+struct Stage2Summary {
+  long samples = 0;              // samples offered to stage 2 (online: batch rows over all steps)
+  long kept = 0;                 // of those, in the loss
+  long perturbed_set = 0;        // samples from D̃
+  long perturbed_set_kept = 0;   // of those, in the loss
+  double threshold_sum = 0;      // γ summed over the batches (offline: the one pass)
+  long threshold_count = 0;
 };
 
 struct TrainOutcome {
@@ -42,6 +58,7 @@ struct TrainOutcome {
   std::vector<FilterMetrics> filter_log;   // online: one row per window; offline: the pass
   bool has_filter = false;
   FilterMetrics final_filter;              // last window (online) or the pass (offline)
+  Stage2Summary stage2;                    // DSP only
   double final_loss = 0;
   int steps = 0;
   bool diverged = false;                   // NaN/Inf in loss or weights

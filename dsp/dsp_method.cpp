@@ -1,7 +1,8 @@
-// "dsp": the Diffusion Stabilizer Policy. Stage 1 trains on the clean set D; stage 2 trains on
-// D ∪ D̃ and leaves out of the loss every sample whose action error δ = ‖â − a‖² exceeds the
-// threshold γ: per batch with the current policy (online) or once with the frozen stage-1
-// policy (offline).
+// "dsp": the Diffusion Stabilizer Policy, as the paper's Algorithm reads. Stage 1 trains on the
+// clean set D; stage 2 trains on D ∪ D̃ and leaves out of the loss the samples of D̃ whose action
+// error δ = ‖â − a‖² exceeds the threshold γ: per mixed batch with the current policy (online,
+// γ over the whole batch) or once with the frozen stage-1 policy (offline, γ over D̃). With
+// TrainOptions::filter_clean the samples of D can be dropped too (the other reading).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include "core/method.hpp"
 #include "core/rng.hpp"
 #include "dsp/diffusion_policy.hpp"
+#include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
@@ -23,25 +25,15 @@ namespace {
 using dsp::DiffusionModel;
 using namespace dsp;
 
-// Squared action error of every row, in normalised action units.
-void action_errors(const MatRM& predicted, const MatRM& actions, std::vector<double>& errors) {
-  errors.resize(predicted.rows());
-  for (int i = 0; i < predicted.rows(); ++i) errors[i] = (predicted.row(i) - actions.row(i)).squaredNorm();
-}
-
-// Log-space thresholds need δ > 0; a prediction that hits an action exactly gets the
-// smallest positive double instead, so it still counts as the best-kept sample.
-void floor_errors(std::vector<double>& errors) {
-  for (double& e : errors)
-    if (!(e > 0)) e = std::isfinite(e) ? 1e-300 : e;
-}
-
-
-// Filter counts over a window of stage-2 steps, closed into a FilterMetrics row. An undefined
-// ratio (no perturbed sample seen, nothing dropped) is NaN and is written as an empty field.
+// Filter counts over a window of stage-2 steps, closed into a FilterMetrics row. Only droppable
+// samples are counted: recall and accuracy describe the filter on the set it filters. An
+// undefined ratio (no perturbed sample seen, nothing dropped) is NaN, written as an empty field.
 class FilterWindow {
  public:
-  void add(bool dropped, bool perturbed) { counts_.add(dropped, perturbed); }
+  void add(bool dropped, bool perturbed, bool from_clean_set) {
+    counts_.add(dropped, perturbed);
+    clean_set_ += from_clean_set ? 1 : 0;
+  }
   void add_threshold(double value) {
     threshold_sum_ += value;
     ++threshold_count_;
@@ -59,17 +51,158 @@ class FilterWindow {
     out.precision = counts_.precision().value_or(nan);
     out.kept_fraction = counts_.kept_fraction().value_or(nan);
     out.threshold = threshold_count_ ? threshold_sum_ / threshold_count_ : nan;
-    counts_ = thresholds::FilterCounts{};
-    threshold_sum_ = 0;
-    threshold_count_ = 0;
+    out.clean_set_scored = clean_set_;
+    *this = FilterWindow{};
     return out;
   }
 
  private:
   thresholds::FilterCounts counts_;
+  long clean_set_ = 0;
   double threshold_sum_ = 0;
   long threshold_count_ = 0;
 };
+
+// What stage 2 works on: the normalised mix (D first, then D̃) and the filter's choices.
+struct Stage2 {
+  const NormalizedDataset& data;
+  const Profile& profile;
+  const TrainOptions& filter;
+  const thresholds::ThresholdEntry& threshold;
+  int n_clean;
+  int rows() const { return static_cast<int>(data.inputs.rows()); }
+  bool droppable(int row) const { return filter.filter_clean || row >= n_clean; }
+};
+
+// Rows [begin, end) of a matrix, copied (the offline pass scores D̃ alone).
+MatRM rows_of(const MatRM& m, int begin, int end) { return m.middleRows(begin, end - begin); }
+
+// Tallies the whole stage 2 for the result row, batch by batch or row by row.
+void tally(Stage2Summary& s, bool kept, bool from_perturbed_set) {
+  ++s.samples;
+  s.kept += kept ? 1 : 0;
+  if (from_perturbed_set) {
+    ++s.perturbed_set;
+    s.perturbed_set_kept += kept ? 1 : 0;
+  }
+}
+
+// Stage 1: the clean set only. False when the run diverged.
+bool train_stage1(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+  const MatRM clean_inputs = st.data.inputs.topRows(st.n_clean);
+  const MatRM clean_actions = st.data.actions.topRows(st.n_clean);
+  const std::vector<uint8_t> clean_labels(st.data.perturbed.begin(), st.data.perturbed.begin() + st.n_clean);
+  const std::vector<uint8_t> clean_source(st.n_clean, 0);
+  BatchSampler sampler(clean_inputs, clean_actions, clean_labels, clean_source, st.profile.batch_size);
+  return train_unfiltered(model, sampler, st.profile.dsp_stage1_steps, 0, train_rng, outcome);
+}
+
+// Nothing can be dropped (no D̃ and only D̃ is filtered): stage 2 continues on D as it is, with
+// no scoring pass, and the row says so.
+void stage2_nothing_to_filter(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+  outcome.options.emplace_back("dsp.stage2", "unfiltered: no perturbed set to filter");
+  BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, st.profile.batch_size);
+  const long before = outcome.steps;
+  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome);
+  outcome.stage2.samples = outcome.stage2.kept = (outcome.steps - before) * static_cast<long>(st.profile.batch_size);
+}
+
+// Offline: the frozen stage-1 policy scores the droppable rows once (D̃, or D ∪ D̃); γ comes
+// from those scores; stage 2 trains unfiltered on what is kept.
+void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng& train_rng, TrainOutcome& outcome) {
+  const int first = st.filter.filter_clean ? 0 : st.n_clean;  // the scored rows are [first, rows)
+  MatRM predicted;
+  model.sample(rows_of(st.data.inputs, first, st.rows()), predicted, score_rng, /*use_ema=*/true);
+  if (fault_step("dsp.actions") == 1) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
+  if (!predicted.allFinite()) {  // the frozen stage-1 policy samples NaN/Inf: nothing to filter with
+    outcome.diverged = true;
+    outcome.diverged_at_step = st.profile.dsp_stage1_steps;
+    outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
+    return;
+  }
+  std::vector<double> errors, scratch;
+  action_errors(predicted, rows_of(st.data.actions, first, st.rows()), errors);
+  const std::vector<uint8_t> droppable(errors.size(), 1);
+  std::vector<float> weights;
+  const FilterDecision d = filter_samples(st.threshold, errors, droppable, weights, scratch);
+  FilterWindow window;
+  window.add_threshold(d.gamma);
+  outcome.stage2.threshold_sum = d.gamma;
+  outcome.stage2.threshold_count = 1;
+  std::vector<uint8_t> keep(st.rows(), 1);
+  for (int i = first; i < st.rows(); ++i) {
+    keep[i] = weights[i - first] > 0 ? 1 : 0;
+    window.add(!keep[i], st.data.perturbed[i], i < st.n_clean);
+  }
+  for (int i = 0; i < st.rows(); ++i) tally(outcome.stage2, keep[i], i >= st.n_clean);
+  outcome.final_filter = window.close(0);
+  outcome.filter_log.push_back(outcome.final_filter);
+
+  const int kept_rows = static_cast<int>(std::count(keep.begin(), keep.end(), uint8_t{1}));
+  if (kept_rows == 0) {
+    // γ lies below every error (μ̂ − σ̂ does when the errors are heavy-tailed) and D is dropped too:
+    // stage 2 has nothing to learn from, so the stage-1 policy is the result.
+    std::fprintf(stderr, "dspbench: dsp offline: threshold %s = %g keeps no transition; stage 2 is skipped and the "
+                 "stage-1 policy is evaluated\n", st.filter.threshold.c_str(), d.gamma);
+    outcome.options.emplace_back("dsp.stage2", "skipped: the filter kept nothing");
+    return;
+  }
+  MatRM kept_inputs(kept_rows, st.data.inputs.cols()), kept_actions(kept_rows, st.data.actions.cols());
+  std::vector<uint8_t> kept_labels, kept_source;
+  for (int i = 0, r = 0; i < st.rows(); ++i) {
+    if (!keep[i]) continue;
+    kept_inputs.row(r) = st.data.inputs.row(i);
+    kept_actions.row(r) = st.data.actions.row(i);
+    kept_labels.push_back(st.data.perturbed[i]);
+    kept_source.push_back(st.data.from_perturbed[i]);
+    ++r;
+  }
+  BatchSampler sampler(kept_inputs, kept_actions, kept_labels, kept_source, st.profile.batch_size);
+  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome);
+}
+
+// Online: the current policy scores every mixed batch; γ comes from the whole batch; droppable
+// samples above γ leave that step's loss.
+void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng& train_rng, TrainOutcome& outcome) {
+  const int batch = st.profile.batch_size;
+  BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
+  MatRM predicted(batch, st.data.actions.cols());
+  std::vector<double> errors, scratch;
+  std::vector<float> weights(batch);
+  std::vector<uint8_t> droppable(batch);
+  FilterWindow window;
+  const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
+  for (int s = 0; s < st.profile.dsp_stage2_steps; ++s) {
+    const int step = st.profile.dsp_stage1_steps + s + 1;
+    sampler.draw(train_rng);
+    model.sample(sampler.inputs(), predicted, score_rng, /*use_ema=*/true);
+    if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
+    if (!predicted.allFinite()) {  // the scoring policy diverged: its errors (and γ) mean nothing
+      outcome.diverged = true;
+      outcome.diverged_at_step = step;
+      outcome.divergence_cause = "non-finite sampled actions in stage-2 scoring";
+      return;
+    }
+    action_errors(predicted, sampler.actions(), errors);
+    for (int b = 0; b < batch; ++b) droppable[b] = st.filter.filter_clean || sampler.from_perturbed(b);
+    const FilterDecision d = filter_samples(st.threshold, errors, droppable, weights, scratch);
+    window.add_threshold(d.gamma);
+    outcome.stage2.threshold_sum += d.gamma;
+    ++outcome.stage2.threshold_count;
+    for (int b = 0; b < batch; ++b) {
+      if (droppable[b]) window.add(weights[b] == 0, sampler.perturbed()[b], !sampler.from_perturbed(b));
+      tally(outcome.stage2, weights[b] > 0, sampler.from_perturbed(b));
+    }
+    const float loss = model.train_step(sampler.inputs(), sampler.actions(), weights.data(), train_rng);
+    outcome.final_loss = loss;
+    ++outcome.steps;
+    if (record_divergence(model, loss, step, outcome)) return;
+    if ((s + 1) % st.profile.filter_log_every == 0 || s + 1 == st.profile.dsp_stage2_steps) {
+      outcome.final_filter = window.close(s + 1);
+      outcome.filter_log.push_back(outcome.final_filter);
+    }
+  }
+}
 
 class DiffusionStabilizer : public Method {
  public:
@@ -78,14 +211,9 @@ class DiffusionStabilizer : public Method {
     DSP_DEMAND(clean.size() > 0, "dsp: stage 1 needs clean demonstrations (--clean must be positive)");
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
-    const auto& threshold = thresholds::find_threshold(filter.threshold);
     const Dataset mix = clean.concatenated(perturbed);
     const NormalizedDataset data = NormalizedDataset::fit(mix);
-    const int n_clean = clean.size();
-    const MatRM clean_inputs = data.inputs.topRows(n_clean);
-    const MatRM clean_actions = data.actions.topRows(n_clean);
-    const std::vector<uint8_t> clean_labels(data.perturbed.begin(), data.perturbed.begin() + n_clean);
-    const std::vector<uint8_t> clean_source(n_clean, 0);
+    const Stage2 st{data, profile, filter, thresholds::find_threshold(filter.threshold), clean.size()};
 
     const DiffusionOptions options = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
     Rng init_rng = rng.child("init");
@@ -94,113 +222,21 @@ class DiffusionStabilizer : public Method {
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
+    outcome.options.emplace_back("dsp.filtered_set", filter.filter_clean ? "D and D~" : "D~ only");
+    outcome.options.emplace_back("dsp.gamma_over", filter.mode == "offline"
+                                                       ? (filter.filter_clean ? "D and D~, scored once" : "D~, scored once")
+                                                       : "the whole mixed batch");
     outcome.options.emplace_back("dsp.error", "squared L2 in normalised action units");
     outcome.has_filter = true;
 
-    // Stage 1: clean data only.
-    BatchSampler clean_sampler(clean_inputs, clean_actions, clean_labels, clean_source, profile.batch_size);
     Rng train_rng = rng.child("train");
-    if (!train_unfiltered(*model, clean_sampler, profile.dsp_stage1_steps, 0, train_rng, outcome))
-      return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
-
+    auto policy = [&] { return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm); };
+    if (!train_stage1(*model, st, train_rng, outcome)) return policy();
     Rng score_rng = rng.child("score");
-    std::vector<double> errors;
-    if (filter.mode == "offline") {
-      // One pass of the frozen stage-1 policy over the scored set; stage 2 trains on what it kept.
-      MatRM predicted;
-      model->sample(data.inputs, predicted, score_rng, /*use_ema=*/true);
-      if (fault_step("dsp.actions") == 1) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
-      if (!predicted.allFinite()) {  // the frozen stage-1 policy samples NaN/Inf: nothing to filter with
-        outcome.diverged = true;
-        outcome.diverged_at_step = profile.dsp_stage1_steps;
-        outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
-        return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
-      }
-      action_errors(predicted, data.actions, errors);
-      std::vector<uint8_t> scored(mix.size(), 1);
-      if (!filter.filter_clean)
-        for (int i = 0; i < n_clean; ++i) scored[i] = 0;
-      std::vector<double> scored_errors;
-      for (int i = 0; i < mix.size(); ++i)
-        if (scored[i]) scored_errors.push_back(errors[i]);
-      std::vector<uint8_t> keep(mix.size(), 1);
-      FilterWindow window;
-      if (!scored_errors.empty()) {
-        if (threshold.log_space) floor_errors(scored_errors);
-        const double gamma = thresholds::compute_threshold(threshold.name, scored_errors);
-        window.add_threshold(gamma);
-        for (int i = 0; i < mix.size(); ++i) {
-          if (!scored[i]) continue;
-          keep[i] = thresholds::keeps(errors[i], gamma) ? 1 : 0;
-          window.add(!keep[i], data.perturbed[i]);
-        }
-      }
-      outcome.final_filter = window.close(0);
-      outcome.filter_log.push_back(outcome.final_filter);
-      MatRM kept_inputs(std::count(keep.begin(), keep.end(), uint8_t{1}), data.inputs.cols());
-      MatRM kept_actions(kept_inputs.rows(), data.actions.cols());
-      std::vector<uint8_t> kept_labels, kept_source;
-      for (int i = 0, r = 0; i < mix.size(); ++i) {
-        if (!keep[i]) continue;
-        kept_inputs.row(r) = data.inputs.row(i);
-        kept_actions.row(r) = data.actions.row(i);
-        kept_labels.push_back(data.perturbed[i]);
-        kept_source.push_back(data.from_perturbed[i]);
-        ++r;
-      }
-      if (kept_inputs.rows() == 0) {
-        // γ lies below every error (μ̂ − σ̂ does when the errors are heavy-tailed): stage 2 has nothing
-        // to learn from, so the stage-1 policy is the result, as online mode skips an all-dropped batch.
-        std::fprintf(stderr, "dspbench: dsp offline: threshold %s = %g keeps no transition; stage 2 is skipped and the "
-                     "stage-1 policy is evaluated\n", filter.threshold.c_str(), outcome.final_filter.threshold);
-        outcome.options.emplace_back("dsp.stage2", "skipped: the filter kept nothing");
-        return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
-      }
-      BatchSampler kept_sampler(kept_inputs, kept_actions, kept_labels, kept_source, profile.batch_size);
-      train_unfiltered(*model, kept_sampler, profile.dsp_stage2_steps, profile.dsp_stage1_steps, train_rng, outcome);
-      return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
-    }
-
-    // Online: the current policy scores every mixed batch; samples above γ leave the loss.
-    BatchSampler mix_sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
-    MatRM predicted(profile.batch_size, mix.act_dim());
-    std::vector<float> weights(profile.batch_size);
-    std::vector<double> scored_errors;
-    FilterWindow window;
-    const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
-    for (int s = 0; s < profile.dsp_stage2_steps; ++s) {
-      mix_sampler.draw(train_rng);
-      model->sample(mix_sampler.inputs(), predicted, score_rng, /*use_ema=*/true);
-      if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
-      if (!predicted.allFinite()) {  // the scoring policy diverged: its errors (and γ) mean nothing
-        outcome.diverged = true;
-        outcome.diverged_at_step = profile.dsp_stage1_steps + s + 1;
-        outcome.divergence_cause = "non-finite sampled actions in stage-2 scoring";
-        break;
-      }
-      action_errors(predicted, mix_sampler.actions(), errors);
-      // γ comes from the whole mixed batch (as the paper filters it); with filter_clean off,
-      // samples from D are never dropped.
-      const auto& labels = mix_sampler.perturbed();
-      scored_errors.assign(errors.begin(), errors.end());
-      if (threshold.log_space) floor_errors(scored_errors);
-      const double gamma = thresholds::compute_threshold(threshold.name, scored_errors);
-      window.add_threshold(gamma);
-      for (int b = 0; b < profile.batch_size; ++b) {
-        const bool drop = !thresholds::keeps(errors[b], gamma) && (filter.filter_clean || mix_sampler.from_perturbed(b));
-        weights[b] = drop ? 0.0f : 1.0f;
-        window.add(drop, labels[b]);
-      }
-      const float loss = model->train_step(mix_sampler.inputs(), mix_sampler.actions(), weights.data(), train_rng);
-      outcome.final_loss = loss;
-      ++outcome.steps;
-      if (record_divergence(*model, loss, profile.dsp_stage1_steps + s + 1, outcome)) break;
-      if ((s + 1) % profile.filter_log_every == 0 || s + 1 == profile.dsp_stage2_steps) {
-        outcome.final_filter = window.close(s + 1);
-        outcome.filter_log.push_back(outcome.final_filter);
-      }
-    }
-    return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm);
+    if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(*model, st, train_rng, outcome);
+    else if (filter.mode == "offline") stage2_offline(*model, st, score_rng, train_rng, outcome);
+    else stage2_online(*model, st, score_rng, train_rng, outcome);
+    return policy();
   }
 };
 

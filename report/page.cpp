@@ -515,20 +515,30 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
                            "from cells/*.filter.csv."});
     }
     // (2) six thresholds on NeedlePick and BiPegTransfer, Gaussian and trajectory noise, (25,25).
-    const std::vector<std::string> thresholds = {"mean", "strict", "loose", "otsu", "gmm", "kmeans"};
+    // strict_var is the second reading of "strict" (μ̂ − σ̂²). The last columns are the mean stage-2
+    // kept fractions (all samples; D̃'s), so a bar that is the stage-1 policy in disguise shows it.
+    const std::vector<std::string> thresholds = {"mean", "strict", "strict_var", "loose", "otsu", "gmm", "kmeans"};
     for (const std::string task : {"NeedlePick", "BiPegTransfer", "NeedleReach"}) {
       std::ostringstream dat;
-      dat << "# threshold gaussian_iqm lo hi type1_iqm lo hi\n";
+      dat << "# threshold gaussian_iqm lo hi type1_iqm lo hi gaussian_kept gaussian_dtilde_kept type1_kept type1_dtilde_kept\n";
       int found = 0;
       std::map<std::string, int> found_per_noise;
       for (size_t i = 0; i < thresholds.size(); ++i) {
         dat << i << " " << thresholds[i];
+        std::string kept_columns;
         for (const std::string noise : {"gaussian", "type1"}) {
           std::vector<double> v;
+          double kept = 0, dtilde_kept = 0;
+          int n_kept = 0, n_dtilde = 0;
           for (const auto& r : results)
             if (r.task == task && r.method == "dsp" && r.noise == noise && r.threshold == thresholds[i] && r.mode == "online" &&
-                r.clean == 25 && r.perturbed == 25)
+                r.clean == 25 && r.perturbed == 25 && !r.filter_clean) {
               v.push_back(r.success_rate);
+              if (std::isfinite(r.stage2_kept_fraction)) kept += r.stage2_kept_fraction, ++n_kept;
+              if (std::isfinite(r.stage2_perturbed_kept_fraction)) dtilde_kept += r.stage2_perturbed_kept_fraction, ++n_dtilde;
+            }
+          kept_columns += " " + (n_kept ? fmt(kept / n_kept, 4) : std::string("NaN")) + " " +
+                          (n_dtilde ? fmt(dtilde_kept / n_dtilde, 4) : std::string("NaN"));
           if (v.empty()) {
             dat << " NaN NaN NaN";
             continue;
@@ -539,15 +549,15 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
           const auto e = bootstrap_ci(ScoreMatrix::from_task_columns({v}), kIqm, rng, options.reps);
           dat << " " << e.point << " " << e.low << " " << e.high;
         }
-        dat << "\n";
+        dat << kept_columns << "\n";
       }
       if (!found) {
-        figure_gaps.push_back("thresholds_" + task + ": no DSP runs at (25,25) with the six thresholds on " + task);
+        figure_gaps.push_back("thresholds_" + task + ": no DSP runs at (25,25) with the thresholds on " + task);
         continue;
       }
       const std::string name = "thresholds_" + task;
       file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
-      const std::string body = "set title '" + task + ": six thresholds, (25,25), online'\nset ylabel 'success rate (IQM, 95% CI)'\n"
+      const std::string body = "set title '" + task + ": thresholds (strict_var = mu - sigma^2), (25,25), online'\nset ylabel 'success rate (IQM, 95% CI)'\n"
                                "set yrange [0:1.05]\nset style data histogram\nset style histogram errorbars gap 2 lw 1\n"
                                "set style fill solid 0.6 border -1\nset key top right\nset grid ytics\n"
                                "set datafile missing 'NaN'\nplot " +
@@ -557,8 +567,11 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
                                                                (found_per_noise["gaussian"] ? "" : ":xtic(2)") + " title 'trajectory (Type 1)'"
                                                          : std::string()) + "\n";
       if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
-        figures.push_back({name, task + ": six thresholds",
-                           "DSP success rate (IQM over seeds, stratified-bootstrap 95% CI) for each threshold under Gaussian and Type 1 noise; missing bars have no runs."});
+        figures.push_back({name, task + ": thresholds",
+                           "DSP success rate (IQM over seeds, stratified-bootstrap 95% CI) for the paper's six thresholds and "
+                           "strict_var (μ̂ − σ̂², the second reading of strict) under Gaussian and Type 1 noise; missing bars have "
+                           "no runs. The .dat file's last columns give each bar's mean stage-2 kept fraction (all samples, and "
+                           "D̃'s samples)."});
     }
     // (3) success against the number of clean episodes (no perturbed data), pooled over tasks.
     {

@@ -74,19 +74,28 @@ std::vector<ResultRecord> read_results(const std::string& path) {
 std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines) {
   std::vector<ResultRecord> out;
   try {
-    io::CSVReader<12, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
+    io::CSVReader<16, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
                                                                                body.data() + body.size());
     in.read_header(io::ignore_extra_column | io::ignore_missing_column, "task", "method", "clean", "perturbed", "noise",
-                   "threshold", "mode", "seed", "success_rate", "status", "eval_episodes", "config_hash");
+                   "threshold", "mode", "seed", "success_rate", "status", "eval_episodes", "config_hash", "filter_clean",
+                   "stage2_kept_fraction", "stage2_perturbed_kept_fraction", "stage2_threshold_mean");
     for (const char* required :
          {"task", "method", "clean", "perturbed", "noise", "threshold", "mode", "seed", "success_rate", "status"})
       DSP_DEMAND(in.has_column(required), "cannot read results '" << path << "': no column '" << required << "'");
     ResultRecord r;
-    std::string seed, episodes;
+    std::string seed, episodes, filter_clean, kept, perturbed_kept, gamma;
+    auto number_or_nan = [](const std::string& s) { return s.empty() ? NAN : std::stod(s); };
     while (in.read_row(r.task, r.method, r.clean, r.perturbed, r.noise, r.threshold, r.mode, seed, r.success_rate,
-                       r.status, episodes, r.config_hash)) {
+                       r.status, episodes, r.config_hash, filter_clean, kept, perturbed_kept, gamma)) {
       r.seed = std::stoull(seed);
       r.eval_episodes = episodes.empty() ? 0 : std::stoi(episodes);
+      DSP_DEMAND(filter_clean.empty() || filter_clean == "true" || filter_clean == "false",
+                 path << ":" << in.get_file_line() + header_lines << ": filter_clean must be true or false, got '"
+                      << filter_clean << "'");
+      r.filter_clean = filter_clean == "true";
+      r.stage2_kept_fraction = number_or_nan(kept);
+      r.stage2_perturbed_kept_fraction = number_or_nan(perturbed_kept);
+      r.stage2_threshold = number_or_nan(gamma);
       DSP_DEMAND(std::isfinite(r.success_rate) && r.success_rate >= 0 && r.success_rate <= 1,
                  path << ":" << in.get_file_line() + header_lines << ": success_rate " << r.success_rate
                       << " is not in [0, 1]");
@@ -94,6 +103,7 @@ std::vector<ResultRecord> parse_results(const std::string& body, const std::stri
       out.push_back(r);
       episodes.clear();
       r.config_hash.clear();
+      filter_clean.clear(), kept.clear(), perturbed_kept.clear(), gamma.clear();
     }
   } catch (const io::error::base& e) {
     DSP_DEMAND(false, "cannot read results '" << path << "': " << e.what());
@@ -125,7 +135,15 @@ std::map<std::string, PaperValue> read_reported(const std::string& path) {
 
 bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::string& task) {
   return r.task == task && r.method == cell.method && r.clean == cell.clean && r.perturbed == cell.perturbed &&
-         r.noise == cell.noise && (r.method != "dsp" || (r.threshold == cell.threshold && r.mode == cell.mode));
+         r.noise == cell.noise_of(task) &&
+         (r.method != "dsp" ||
+          (r.threshold == cell.threshold && r.mode == cell.mode && r.filter_clean == cell.filter_clean));
+}
+
+std::string stage2_mark(double kept, double perturbed_kept) {
+  if (kept < kStage2NoDataBelow) return "stage 2 saw no data";
+  if (perturbed_kept < kStage2NoDataBelow) return "the filter kept no perturbed data (DSP trained on D alone)";
+  return "";
 }
 
 TableContext context_from_results(const std::string& profile, const std::vector<ResultRecord>& results) {
@@ -142,8 +160,8 @@ TableContext context_from_results(const std::string& profile, const std::vector<
 
 std::string aggregation_identity(const TableCell& cell, const std::vector<std::string>& tasks) {
   std::string id = cell.method + "|" + cell.noise + "|" + std::to_string(cell.clean) + "|" + std::to_string(cell.perturbed);
-  if (cell.method == "dsp") id += "|" + cell.threshold + "|" + cell.mode;
-  for (const auto& t : tasks) id += "|" + t;
+  if (cell.method == "dsp") id += "|" + cell.threshold + "|" + cell.mode + (cell.filter_clean ? "|filter_clean" : "");
+  for (const auto& t : tasks) id += "|" + t + (cell.noise_of(t) != cell.noise ? "/" + cell.noise_of(t) : "");
   return id;
 }
 
@@ -161,11 +179,17 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
     std::vector<std::string> names;
     std::vector<std::map<uint64_t, double>> per_task;
     std::vector<std::set<uint64_t>> failed_per_task;
+    double kept_sum = 0, perturbed_kept_sum = 0, gamma_sum = 0;
+    int kept_n = 0, perturbed_kept_n = 0, gamma_n = 0;
     for (const auto& task : tasks) {
       std::map<uint64_t, double> by_seed;
       std::set<uint64_t> failed;
       for (const auto& r : results)
         if (cell_matches(cell, r, task)) {
+          if (std::isfinite(r.stage2_kept_fraction)) kept_sum += r.stage2_kept_fraction, ++kept_n;
+          if (std::isfinite(r.stage2_perturbed_kept_fraction))
+            perturbed_kept_sum += r.stage2_perturbed_kept_fraction, ++perturbed_kept_n;
+          if (std::isfinite(r.stage2_threshold)) gamma_sum += r.stage2_threshold, ++gamma_n;
           by_seed[r.seed] = r.success_rate;  // 0 for a failed run (read_results)
           if (r.status != "ok") failed.insert(r.seed);
           else failed.erase(r.seed);
@@ -176,6 +200,10 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
         failed_per_task.push_back(std::move(failed));
       }
     }
+    if (kept_n) a.stage2_kept = kept_sum / kept_n;
+    if (perturbed_kept_n) a.stage2_perturbed_kept = perturbed_kept_sum / perturbed_kept_n;
+    if (gamma_n) a.stage2_threshold = gamma_sum / gamma_n;
+    a.mark = stage2_mark(a.stage2_kept, a.stage2_perturbed_kept);
     std::vector<uint64_t> common;
     if (!per_task.empty())
       for (const auto& [s, v] : per_task.front()) {
@@ -219,7 +247,8 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
 std::string table_csv(const std::vector<AggregatedCell>& cells) {
   std::ostringstream out;
   out << "setting,method,task,iqm,ci_low,ci_high,n_runs,paper,paper_ci,difference,paper_note,n_tasks,tasks_expected,"
-         "n_failed\n";
+         "n_failed,stage2_kept_fraction,stage2_perturbed_kept_fraction,stage2_threshold,mark\n";
+  auto number = [](double x) { return std::isfinite(x) ? std::to_string(x) : std::string(); };
   for (const auto& a : cells) {
     const std::string task = a.cell.tasks.empty() ? a.cell.task : "aggregate";
     const std::string& m = a.cell.method_label;
@@ -230,7 +259,9 @@ std::string table_csv(const std::vector<AggregatedCell>& cells) {
     out << "," << a.runs << ",";
     if (a.has_paper) out << a.paper << "," << a.paper_ci << "," << (a.runs ? std::to_string(a.iqm - a.paper) : "");
     else out << ",,";
-    out << ",\"" << a.cell.paper_note << "\"," << a.n_tasks << "," << a.tasks_expected << "," << a.failed << "\n";
+    out << ",\"" << a.cell.paper_note << "\"," << a.n_tasks << "," << a.tasks_expected << "," << a.failed << ","
+        << number(a.stage2_kept) << "," << number(a.stage2_perturbed_kept) << "," << number(a.stage2_threshold) << ",\""
+        << a.mark << "\"\n";
   }
   return out.str();
 }
@@ -276,6 +307,23 @@ std::string latex_escape(const std::string& s) {
 }
 }  // namespace
 
+namespace {
+// LaTeX marks of stage2_mark, and the caption sentence that explains the ones a table uses.
+std::string stage2_mark_symbol(const std::string& mark) { return mark == "stage 2 saw no data" ? "\\ddagger" : "\\dagger"; }
+
+std::string stage2_marks_caption(const std::vector<AggregatedCell>& cells) {
+  std::set<std::string> used;
+  for (const auto& a : cells)
+    if (!a.mark.empty() && a.runs) used.insert(a.mark);
+  std::string out;
+  for (const auto& mark : used)
+    out += std::string(" $^{") + stage2_mark_symbol(mark) + "}$ " + latex_escape(mark) + ": its runs kept under " +
+           std::to_string(static_cast<int>(kStage2NoDataBelow * 100)) + "\\% of their stage-2 " +
+           (mark == "stage 2 saw no data" ? "samples" : "samples of $\\tilde D$") + ".";
+  return out;
+}
+}  // namespace
+
 std::string caption_protocol(const TableContext& c) {
   std::ostringstream out;
   out << "Profile \\texttt{" << latex_escape(c.profile) << "}; seeds ";
@@ -305,7 +353,7 @@ std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>
       << (failed ? " \\textbf{" + std::to_string(failed) + " failed run" + (failed > 1 ? "s" : "") +
                        " counted as 0 here.}"
                  : std::string())
-      << "}\n";
+      << stage2_marks_caption(cells) << "}\n";
   out << "\\begin{tabular}{" << (l.has_category ? "ll" : "l") << std::string(l.columns.size(), 'c') << "}\n\\toprule\n";
   out << (l.has_category ? "Category & Setting" : "Setting");
   for (const auto& m : l.columns) out << " & " << latex_escape(m);
@@ -331,6 +379,7 @@ std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>
             << ", " << two_digits(a->ci_high) << "]}";
         if (a->tasks_expected > 1 && a->n_tasks < a->tasks_expected)
           out << "{\\scriptsize$^{" << a->n_tasks << "/" << a->tasks_expected << "}$}";
+        if (!a->mark.empty()) out << "$^{" << stage2_mark_symbol(a->mark) << "}$";
       }
       out << " {\\scriptsize(paper " << (a->has_paper ? two_digits(a->paper) : std::string("--")) << ")}";
       if (a->has_paper && a->runs) out << "{\\scriptsize$\\,\\Delta$" << signed_two(a->iqm - a->paper) << "}";
@@ -366,6 +415,10 @@ std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>&
               << two_digits(a->ci_high) << "]";
           if (a->tasks_expected > 1) out << " " << a->n_tasks << "/" << a->tasks_expected << " tasks";
           out << "</small>";
+          if (!a->mark.empty())
+            out << "<br><small class=\"stage2-mark\">" << html_escape(a->mark) << " (stage 2 kept "
+                << two_digits(100 * a->stage2_kept) << " % of its samples, " << two_digits(100 * a->stage2_perturbed_kept)
+                << " % of D̃'s; mean γ " << std::to_string(a->stage2_threshold) << ")</small>";
         }
         out << "<br><small class=\"paper\">paper " << (a->has_paper ? two_digits(a->paper) : std::string("--"));
         if (a->has_paper && !a->paper_ci.empty() && a->paper_ci != "--") out << " ±" << html_escape(a->paper_ci);
@@ -452,7 +505,16 @@ TableCell make_cell(const std::string& row, const std::string& column, const std
 }
 
 constexpr const char* kActionNoise = "gaussian";  // the paper's action-level column in tables 3 and 5
-constexpr const char* kTrajectoryNoise = "type1";  // the paper does not say which type; our choice
+constexpr const char* kTrajectoryNoise = "type1";  // the paper does not say which type; see trajectory_noise_by_task
+
+// The trajectory-level columns of filter_modes and mixes at (25,25) print, for five tasks, the
+// value and ± of noise_types' Type 1, and for PegTransfer those of Type 2 (0.83 ± .10 and
+// 0.61 ± .09; Type 1 is 0.69 ± .06 and 0.85 ± .02), so PegTransfer is compared with Type 2 runs.
+// grids/paper.toml declares the same (trajectory_type); a test checks that the two agree.
+TableCell with_trajectory_types(TableCell c) {
+  if (c.noise == kTrajectoryNoise) c.task_noise = trajectory_noise_by_task();
+  return c;
+}
 
 TableSpec baselines_table() {
   TableSpec t;
@@ -513,19 +575,19 @@ TableSpec filter_modes_table() {
   t.name = "filter_modes";
   t.caption =
       "Offline against online filtering with $(N,\\tilde N)=(25,25)$ (the paper's Table ``offline\\_and\\_online''). "
-      "Action-level = Gaussian noise with threshold $\\hat\\mu$; trajectory-level = Type 1 with $\\hat\\mu-\\hat\\sigma$ "
-      "(the paper does not name the type).";
+      "Action-level = Gaussian noise with threshold $\\hat\\mu$; trajectory-level = Type 1 (Type 2 for PegTransfer, "
+      "whose printed values are noise\\_types' Type 2) with $\\hat\\mu-\\hat\\sigma$ (the paper does not name the type).";
   std::vector<TableCell> cells;
   auto add = [&](const std::string& row, const std::string& cat, const std::string& task,
                  const std::vector<std::string>& agg) {
     for (const auto& [level, noise] : {std::pair{"Action", kActionNoise}, {"Trajectory", kTrajectoryNoise}}) {
       const std::string l = level;
-      t.cells.push_back(make_cell(row, l + "/Perturbed", cat, task, agg, "dp", noise, 25, 25,
-                                  reported_key("filter_modes", row, l + "/Perturbed")));
-      t.cells.push_back(make_cell(row, l + "/Offline", cat, task, agg, "dsp", noise, 25, 25,
-                                  reported_key("filter_modes", row, l + "/Offline"), "offline"));
-      t.cells.push_back(make_cell(row, l + "/Online", cat, task, agg, "dsp", noise, 25, 25,
-                                  reported_key("filter_modes", row, l + "/Online"), "online"));
+      t.cells.push_back(with_trajectory_types(make_cell(row, l + "/Perturbed", cat, task, agg, "dp", noise, 25, 25,
+                                                        reported_key("filter_modes", row, l + "/Perturbed"))));
+      t.cells.push_back(with_trajectory_types(make_cell(row, l + "/Offline", cat, task, agg, "dsp", noise, 25, 25,
+                                                        reported_key("filter_modes", row, l + "/Offline"), "offline")));
+      t.cells.push_back(with_trajectory_types(make_cell(row, l + "/Online", cat, task, agg, "dsp", noise, 25, 25,
+                                                        reported_key("filter_modes", row, l + "/Online"), "online")));
     }
   };
   for (const auto& [cat, task] : manipulation_tasks()) add(task, cat, task, {});
@@ -560,8 +622,8 @@ TableSpec mixes_table() {
   t.name = "mixes";
   t.caption =
       "Success rate for three mixes $(N,\\tilde N)$ of clean and perturbed episodes (the paper's Table "
-      "``noisy\\_ratio\\_comparison''). Action-level = Gaussian, threshold $\\hat\\mu$; trajectory-level = Type 1, "
-      "$\\hat\\mu-\\hat\\sigma$; DSP online.";
+      "``noisy\\_ratio\\_comparison''). Action-level = Gaussian, threshold $\\hat\\mu$; trajectory-level = Type 1 "
+      "(Type 2 for PegTransfer, as the paper's (25,25) values show), $\\hat\\mu-\\hat\\sigma$; DSP online.";
   const std::vector<std::pair<int, int>> mixes = {{15, 15}, {25, 25}, {15, 35}};
   auto add = [&](const std::string& row, const std::string& cat, const std::string& task,
                  const std::vector<std::string>& agg) {
@@ -569,7 +631,8 @@ TableSpec mixes_table() {
       for (const auto& [n, m] : mixes)
         for (const auto& [label, method] : {std::pair{"Perturbed", "dp"}, {"DSP", "dsp"}}) {
           const std::string col = std::string(level) + "/(" + std::to_string(n) + "," + std::to_string(m) + ")/" + label;
-          TableCell c = make_cell(row, col, cat, task, agg, method, noise, n, m, reported_key("mixes", row, col));
+          TableCell c =
+              with_trajectory_types(make_cell(row, col, cat, task, agg, method, noise, n, m, reported_key("mixes", row, col)));
           if (row == "NeedleReach" && col == "Action/(25,25)/Perturbed")
             c.paper_note = "noise_types prints 0.96 for what reads as the same setting";
           t.cells.push_back(c);
@@ -580,6 +643,11 @@ TableSpec mixes_table() {
   return t;
 }
 }  // namespace
+
+const std::map<std::string, std::string>& trajectory_noise_by_task() {
+  static const std::map<std::string, std::string> types = {{"PegTransfer", "type2"}};
+  return types;
+}
 
 std::vector<TableSpec> paper_tables() {
   return {baselines_table(), noise_types_table(), filter_modes_table(), demo_counts_table(), mixes_table()};

@@ -2,6 +2,7 @@
 // to the paper's own numbers (../shared/paper/reported.csv).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -17,6 +18,10 @@ struct ResultRecord {
   double success_rate = 0;  // a failed (diverged) run is scored 0 and kept
   int eval_episodes = 0;    // 0 when the column is absent
   std::string config_hash;  // empty when the column is absent
+  // DSP: which reading filtered (every row the suite writes names it; a file without the column
+  // is read as the default, only D̃), and what stage 2 kept (NaN when absent or not DSP).
+  bool filter_clean = false;
+  double stage2_kept_fraction = NAN, stage2_perturbed_kept_fraction = NAN, stage2_threshold = NAN;
 };
 
 // Reads a results CSV written by the suite; errors name the file and the line.
@@ -44,6 +49,14 @@ struct TableCell {
   std::string threshold = "mean", mode = "online";  // matched for dsp only
   std::vector<std::string> tasks{};  // non-empty: an aggregate over these tasks (task is then ignored)
   std::string category{};          // e.g. "PSM"; printed once per group in the first column
+  bool filter_clean = false;       // matched for dsp only (TrainOptions::filter_clean)
+  // Per-task noise where a setting means different types per task (the paper's trajectory
+  // column: Type 2 for PegTransfer, Type 1 elsewhere); `noise` for every task not listed.
+  std::map<std::string, std::string> task_noise{};
+  const std::string& noise_of(const std::string& task) const {
+    const auto it = task_noise.find(task);
+    return it == task_noise.end() ? noise : it->second;
+  }
 };
 
 // The result rows one cell aggregates (any method: dsp rows also need threshold and mode).
@@ -74,7 +87,17 @@ struct AggregatedCell {
   bool has_paper = false;
   double paper = 0;
   std::string paper_ci;
+  // DSP: the mean over the cell's runs of what stage 2 kept (NaN without DSP rows that say), the
+  // mean γ, and the mark they earn (stage2_mark).
+  double stage2_kept = NAN, stage2_perturbed_kept = NAN, stage2_threshold = NAN;
+  std::string mark;
 };
+
+// A DSP cell whose runs kept under 1 % of their stage-2 samples "saw no data" in stage 2 (the
+// stage-1 policy under another name); one that kept under 1 % of D̃'s samples "kept no D̃" (DSP is
+// then training on D alone). Empty otherwise.
+std::string stage2_mark(double kept, double perturbed_kept);
+constexpr double kStage2NoDataBelow = 0.01;
 
 // What a cell's bootstrap stream is keyed by: method, noise, mix (threshold and mode for DSP)
 // and the tasks with runs. Labels and table names do not enter it.
@@ -99,6 +122,10 @@ TableSpec needle_reach_table();
 // demo_counts, mixes), restricted to the methods the suite runs (BC, Perturbed = dp, DSP).
 // A grid can take its cells from here: every cell with an empty `tasks` is one configuration.
 std::vector<TableSpec> paper_tables();
+
+// The trajectory-level type of the filter_modes and mixes tables where it is not Type 1, by task
+// (PegTransfer: type2; see results_table.cpp for the evidence).
+const std::map<std::string, std::string>& trajectory_noise_by_task();
 
 // Task groups as the paper's tables print them.
 const std::vector<std::pair<std::string, std::vector<std::string>>>& task_categories();

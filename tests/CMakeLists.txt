@@ -36,7 +36,7 @@ add_test(NAME paper_sweep
 # incomplete, and that artefact's test fails, while the other artefacts are still written.
 set_tests_properties(paper_sweep PROPERTIES LABELS paper TIMEOUT 0 FIXTURES_SETUP paper_results
                      PASS_REGULAR_EXPRESSION "[0-9]+ cells: [0-9]+ cached, [0-9]+ computed, [0-9]+ failed")
-foreach(_artefact baselines noise_types filter_modes demo_counts mixes filter_curves thresholds needle_reach)
+foreach(_artefact baselines noise_types filter_modes demo_counts mixes filter_curves thresholds strict_readings needle_reach)
   add_test(NAME paper_${_artefact}
     COMMAND dspbench report --grid paper --profile ${DSPBENCH_PROFILE} --results ${_paper_results} --only ${_artefact})
   set_tests_properties(paper_${_artefact} PROPERTIES LABELS paper FIXTURES_REQUIRED paper_results)

@@ -9,7 +9,8 @@ namespace {
 
 struct Moments {
   double mean = 0.0;
-  double stddev = 0.0;  // with M − 1, as in the paper; 0 for a single value
+  double variance = 0.0;  // with M − 1, as in the paper; 0 for a single value
+  double stddev = 0.0;
 };
 
 Moments moments(std::string_view method, std::span<const double> errors) {
@@ -26,7 +27,8 @@ Moments moments(std::string_view method, std::span<const double> errors) {
   if (errors.size() < 2) return m;
   double squares = 0.0;
   for (double e : errors) squares += (e - m.mean) * (e - m.mean);
-  m.stddev = std::sqrt(squares / static_cast<double>(errors.size() - 1));
+  m.variance = squares / static_cast<double>(errors.size() - 1);
+  m.stddev = std::sqrt(m.variance);
   return m;
 }
 
@@ -37,6 +39,11 @@ double mean_threshold(std::span<const double> errors) { return moments("mean", e
 double strict_threshold(std::span<const double> errors) {
   const Moments m = moments("strict", errors);
   return m.mean - m.stddev;
+}
+
+double strict_variance_threshold(std::span<const double> errors) {
+  const Moments m = moments("strict_var", errors);
+  return m.mean - m.variance;
 }
 
 double loose_threshold(std::span<const double> errors) {

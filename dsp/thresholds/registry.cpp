@@ -14,6 +14,8 @@ const std::vector<ThresholdEntry>& threshold_registry() {
        &mean_threshold, false},
       {"strict", "mu - sigma (paper, trajectory-level noise); drops more samples",
        &strict_threshold, false},
+      {"strict_var", "mu - sigma^2, the other reading of the paper's strict threshold (sigma^2 = sample variance)",
+       &strict_variance_threshold, false},
       {"loose", "mu + sigma; keeps more samples", &loose_threshold, false},
       {"otsu", "Otsu's method on log(error), 40-bin histogram", &otsu_threshold, true},
       {"gmm", "two-component Gaussian mixture on log(error), equal-posterior point",

@@ -39,6 +39,11 @@ double mean_threshold(std::span<const double> errors);
 // every δ and then drops the whole batch; that is the paper's definition, not clamped here.
 // M = 1 uses σ̂ = 0.
 double strict_threshold(std::span<const double> errors);
+// μ̂ − σ̂², the second reading of "strict": the paper defines σ̂ through σ̂² = the sample variance
+// but calls σ̂ "the empirical variance" in words, and its LaTeX comment on the filter-modes table
+// reads "thr=mean-var(strict)". Above μ̂ − σ̂ when σ̂ < 1 (δ is small in normalised units), so it
+// lies below zero less often.
+double strict_variance_threshold(std::span<const double> errors);
 // μ̂ + σ̂ (same σ̂).
 double loose_threshold(std::span<const double> errors);
 // Otsu on log δ: 40 equal bins over [min, max]; the cut at the inner bin edge that maximises

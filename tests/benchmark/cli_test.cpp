@@ -83,14 +83,14 @@ TEST(Cli, SameCommandTwiceAndAcrossThreadCountsGivesTheSameRow) {
   EXPECT_NE(row_without_wall_time(dir + "/a.csv"), row_without_wall_time(dir + "/d.csv"));
 }
 
-// Offline mode scores the set once: one filter row at step 0, over D̃ (and D when clean
-// samples are filtered too).
+// Offline mode scores the set once: one filter row at step 0, over D̃ by default (and D too in
+// the clean-too reading, --filter-clean true); the log's last column counts the D samples scored.
 TEST(Cli, OfflineModeLogsOnePassOverTheScoredSet) {
   const std::string dir = temp_dir("offline");
   const std::string base = "train --task NeedleReach --method dsp --clean 2 --perturbed 3 --noise uniform --profile smoke "
                            "--seed 5 --mode offline --threshold kmeans";
-  ASSERT_EQ(run(base + " --out " + dir + "/all.csv").exit_code, 0);
-  ASSERT_EQ(run(base + " --filter-clean false --out " + dir + "/noisy.csv").exit_code, 0);
+  ASSERT_EQ(run(base + " --filter-clean true --out " + dir + "/all.csv").exit_code, 0);
+  ASSERT_EQ(run(base + " --out " + dir + "/noisy.csv").exit_code, 0);
   auto pass_of = [&](const std::string& file) {
     std::istringstream in(file_format::read_sealed(dir + "/" + file + ".filter.csv", "filter_log"));
     std::string header, row, extra;
@@ -105,6 +105,8 @@ TEST(Cli, OfflineModeLogsOnePassOverTheScoredSet) {
   EXPECT_EQ(all[1], "250");    // seen: (2 + 3) episodes × 50 steps
   EXPECT_EQ(noisy[1], "150");  // only D̃ is scored
   EXPECT_EQ(all[2], noisy[2]);  // the same perturbed transitions
+  EXPECT_EQ(all.back(), "100");  // clean_set_scored: D's 2 × 50 transitions
+  EXPECT_EQ(noisy.back(), "0");  // the default scores no clean sample
   const auto [header, row] = row_without_wall_time(dir + "/all.csv");
   EXPECT_NE(row.find("|kmeans|offline|5|"), std::string::npos) << row;
 }

@@ -1,6 +1,8 @@
 // The harness: grid files, the cell cache, resume after SIGKILL, shards, keep-going.
 #include <gtest/gtest.h>
 
+#include "report/results_table.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -79,7 +81,7 @@ TEST(Grid, PaperGridDeclaresEveryArtefactAndSharesCells) {
   const Grid grid = load_grid("paper");
   const std::vector<std::pair<std::string, size_t>> expected = {
       {"baselines", 30}, {"noise_types", 72}, {"filter_modes", 36}, {"demo_counts", 60},
-      {"mixes", 72},     {"filter_curves", 6}, {"thresholds", 24}, {"needle_reach", 6}};
+      {"mixes", 72},     {"filter_curves", 6}, {"thresholds", 28}, {"strict_readings", 36}, {"needle_reach", 6}};
   for (const auto& [name, count] : expected) EXPECT_EQ(grid.artefact(name).cells.size(), count) << name;
   Profile one;
   one.name = "one";
@@ -97,7 +99,9 @@ TEST(Grid, PaperGridDeclaresEveryArtefactAndSharesCells) {
     for (const auto& entry : task_registry()) registered = registered || entry.name == c.config.task;
     if (!registered) EXPECT_NE(c.skip_reason.find("is not registered yet"), std::string::npos) << c.config.task;
     else if (c.config.noise.rfind("type", 0) != 0) EXPECT_EQ(c.skip_reason, "") << c.config.task;
-    if (c.config.method == "dsp" && c.config.perturbed > 0 && c.artefacts.size() == 1 && c.artefacts[0] != "thresholds")
+    EXPECT_FALSE(c.config.filter_clean) << "the paper filters only D̃";
+    if (c.config.method == "dsp" && c.config.perturbed > 0 && c.artefacts.size() == 1 && c.artefacts[0] != "thresholds" &&
+        c.artefacts[0] != "strict_readings")
       EXPECT_EQ(c.config.threshold, c.config.noise.rfind("type", 0) == 0 ? "strict" : "mean") << c.config.noise;
   }
   EXPECT_TRUE(shared);
@@ -129,6 +133,53 @@ TEST(Grid, ErrorsNameTheFileAndLine) {
                     "methods = [\"bc\"]\n")
                 .find("g.toml:5: each mix must be [N, Ñ]"),
             std::string::npos);
+}
+
+// The paper's filter_modes and mixes print noise_types' Type 2 values for PegTransfer's trajectory
+// column and Type 1 values elsewhere: the grid declares that per task, the rows share one setting,
+// and the report's paper tables (report::trajectory_noise_by_task) say the same.
+TEST(Grid, TrajectoryCellsTakeTheirTypePerTask) {
+  const Grid grid = load_grid("paper");
+  for (const std::string name : {"filter_modes", "mixes"}) {
+    int trajectory_cells = 0;
+    for (const auto& cell : grid.artefact(name).cells) {
+      if (cell.declared_noise != "trajectory") continue;
+      ++trajectory_cells;
+      const auto& by_task = report::trajectory_noise_by_task();
+      const auto it = by_task.find(cell.config.task);
+      EXPECT_EQ(cell.config.noise, it == by_task.end() ? "type1" : it->second) << name << " " << cell.config.task;
+      if (cell.config.task == "PegTransfer") EXPECT_EQ(cell.config.noise, "type2");
+      EXPECT_NE(cell.paper_key.find("|Trajectory/"), std::string::npos) << cell.paper_key;
+    }
+    EXPECT_GT(trajectory_cells, 0) << name;
+  }
+  auto message = [](const std::string& block) {
+    try {
+      parse_grid("[[artefact]]\nname = \"a\"\n[[artefact.cells]]\ntasks = [\"NeedleReach\"]\nmixes = [[4, 4]]\n"
+                 "methods = [\"dsp\"]\n" + block, "g.toml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("noise = [\"trajectory\"]\n").find("g.toml:3: noise 'trajectory' needs 'trajectory_type'"),
+            std::string::npos) << message("noise = [\"trajectory\"]\n");
+  EXPECT_NE(message("noise = [\"trajectory\"]\ntrajectory_type = { NeedleReach = \"type2\" }\n")
+                .find("g.toml:8: 'trajectory_type' needs a 'default' type"),
+            std::string::npos);
+  EXPECT_NE(message("noise = [\"trajectory\"]\ntrajectory_type = { default = \"type4\" }\n")
+                .find("trajectory_type.default must be \"type1\", \"type2\" or \"type3\""),
+            std::string::npos);
+  EXPECT_NE(message("noise = [\"trajectory\"]\ntrajectory_type = { default = \"type1\", NeedlPick = \"type2\" }\n")
+                .find("unknown task 'NeedlPick'; did you mean 'NeedlePick'?"),
+            std::string::npos);
+  EXPECT_NE(message("noise = [\"gaussian\"]\nfilter_clean = \"no\"\n").find("g.toml:8: 'filter_clean' must be true or false"),
+            std::string::npos);
+  const Grid ok = parse_grid("[[artefact]]\nname = \"a\"\n[[artefact.cells]]\ntasks = [\"NeedleReach\"]\nmixes = [[4, 4]]\n"
+                             "methods = [\"dsp\"]\nnoise = [\"trajectory\"]\ntrajectory_type = { default = \"type2\" }\n",
+                             "g.toml");
+  EXPECT_EQ(ok.artefacts[0].cells[0].config.noise, "type2");
+  EXPECT_EQ(ok.artefacts[0].cells[0].config.threshold, "strict");  // the text's threshold for trajectory noise
 }
 
 TEST(Grid, ShardsPartitionTheRunnableCells) {

@@ -23,7 +23,7 @@ Dataset constant_actions(int rows, float action, bool from_perturbed, Rng& rng) 
 }
 
 // One far outlier makes the errors heavy-tailed, so μ̂ − σ̂ lies below every error: the offline
-// filter keeps nothing. Stage 2 is then skipped (as online mode skips an all-dropped batch) and
+// filter of the clean-too reading keeps nothing. Stage 2 is then skipped (as online mode skips an all-dropped batch) and
 // the stage-1 policy is the result, not a failed cell.
 TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   Profile profile = load_profile("smoke");
@@ -36,6 +36,7 @@ TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   TrainOptions options;
   options.threshold = "strict";
   options.mode = "offline";
+  options.filter_clean = true;  // D can be dropped too: only then can the filter keep nothing
   Rng rng(3);
   TrainOutcome outcome;
   auto policy = make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
@@ -44,6 +45,8 @@ TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps);  // no stage-2 step
   EXPECT_DOUBLE_EQ(outcome.final_filter.kept_fraction, 0.0);
   EXPECT_LT(outcome.final_filter.threshold, 0.0);
+  EXPECT_EQ(outcome.stage2.kept, 0);  // the row's stage2_kept_fraction is 0: the table marks it
+  EXPECT_EQ(outcome.stage2.samples, 128);
   bool noted = false;
   for (const auto& [key, value] : outcome.options) noted = noted || (key == "dsp.stage2" && value.find("kept nothing") != std::string::npos);
   EXPECT_TRUE(noted);
@@ -51,6 +54,102 @@ TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   policy->act(clean.inputs.topRows(4), actions, rng);
   EXPECT_EQ(actions.rows(), 4);
   EXPECT_TRUE(actions.allFinite());
+}
+
+Profile short_profile() {
+  Profile profile = load_profile("smoke");
+  profile.dsp_stage1_steps = 60;
+  profile.dsp_stage2_steps = 20;
+  profile.filter_log_every = 10;
+  return profile;
+}
+
+bool has_option(const TrainOutcome& outcome, const std::string& key, const std::string& part) {
+  for (const auto& [k, v] : outcome.options)
+    if (k == key && v.find(part) != std::string::npos) return true;
+  return false;
+}
+
+// The default reads the paper literally: γ comes from the whole mixed batch, and only samples of
+// D̃ can leave the loss. Here every D̃ action is far off, so γ = μ̂ sits between the two sets.
+TEST(DspMethod, OnlineDropsOnlySamplesOfThePerturbedSet) {
+  const Profile profile = short_profile();
+  Rng data_rng(5);
+  const Dataset clean = constant_actions(96, 0.0f, false, data_rng);
+  const Dataset perturbed = constant_actions(96, 0.9f, true, data_rng);
+  TrainOptions options;  // defaults: mean, online, filter_clean false
+  ASSERT_FALSE(options.filter_clean);
+  Rng rng(3);
+  TrainOutcome outcome;
+  make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
+  ASSERT_FALSE(outcome.diverged);
+  const Stage2Summary& s = outcome.stage2;
+  EXPECT_EQ(s.samples, long(profile.dsp_stage2_steps) * profile.batch_size);
+  EXPECT_EQ(s.samples - s.perturbed_set, s.kept - s.perturbed_set_kept) << "a sample of D was dropped";
+  EXPECT_LT(s.perturbed_set_kept, s.perturbed_set) << "the filter dropped nothing of D̃";
+  EXPECT_EQ(s.threshold_count, profile.dsp_stage2_steps);
+  ASSERT_EQ(outcome.filter_log.size(), 2u);
+  for (const auto& w : outcome.filter_log) {
+    EXPECT_EQ(w.clean_set_scored, 0);
+    EXPECT_EQ(w.seen, w.perturbed_seen) << "the window counts only D̃ (every D̃ row is labelled perturbed here)";
+  }
+  EXPECT_TRUE(has_option(outcome, "dsp.filtered_set", "D~ only"));
+  EXPECT_TRUE(has_option(outcome, "dsp.gamma_over", "the whole mixed batch"));
+
+  // The clean-too reading drops samples of D as well, and its log says it scored them.
+  options.filter_clean = true;
+  Rng rng2(3);
+  TrainOutcome both;
+  make_dsp_method()->train(clean, perturbed, profile, options, rng2, both);
+  long clean_scored = 0;
+  for (const auto& w : both.filter_log) clean_scored += w.clean_set_scored;
+  EXPECT_GT(clean_scored, 0);
+  EXPECT_TRUE(has_option(both, "dsp.filtered_set", "D and D~"));
+}
+
+// With no D̃ there is nothing to filter: stage 2 continues on D for its steps, with no scoring pass
+// and no filter log, and the options say so (clean-only cells of the baselines and demo_counts tables).
+TEST(DspMethod, ACleanOnlyCellFiltersNothing) {
+  const Profile profile = short_profile();
+  Rng data_rng(6);
+  const Dataset clean = constant_actions(64, 0.3f, false, data_rng);
+  for (const std::string mode : {"online", "offline"}) {
+    TrainOptions options;
+    options.mode = mode;
+    options.threshold = "strict";
+    Rng rng(4);
+    TrainOutcome outcome;
+    make_dsp_method()->train(clean, Dataset{}, profile, options, rng, outcome);
+    EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps + profile.dsp_stage2_steps) << mode;
+    EXPECT_TRUE(outcome.filter_log.empty()) << mode;
+    EXPECT_EQ(outcome.stage2.kept, outcome.stage2.samples) << mode;
+    EXPECT_EQ(outcome.stage2.perturbed_set, 0) << mode;
+    EXPECT_TRUE(has_option(outcome, "dsp.stage2", "no perturbed set to filter")) << mode;
+  }
+}
+
+// Offline scores D̃ once with the frozen stage-1 policy; D is never scored, and with μ̂ − σ̂ below
+// zero all of D̃ goes while stage 2 still trains on D.
+TEST(DspMethod, OfflineScoresOnlyThePerturbedSet) {
+  const Profile profile = short_profile();
+  Rng data_rng(7);
+  const Dataset clean = constant_actions(80, 0.0f, false, data_rng);
+  Dataset perturbed = constant_actions(40, 0.0f, true, data_rng);
+  perturbed.actions.row(0).setConstant(1.0f);
+  TrainOptions options;
+  options.mode = "offline";
+  options.threshold = "strict";
+  Rng rng(3);
+  TrainOutcome outcome;
+  make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
+  ASSERT_EQ(outcome.filter_log.size(), 1u);
+  const FilterMetrics& pass = outcome.filter_log[0];
+  EXPECT_EQ(pass.seen, 40);
+  EXPECT_EQ(pass.clean_set_scored, 0);
+  EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps + profile.dsp_stage2_steps);
+  EXPECT_EQ(outcome.stage2.samples, 120);
+  EXPECT_EQ(outcome.stage2.kept - outcome.stage2.perturbed_set_kept, 80);  // all of D
+  EXPECT_TRUE(has_option(outcome, "dsp.gamma_over", "D~, scored once"));
 }
 
 }  // namespace

@@ -51,7 +51,8 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   EXPECT_NE(latex.find("\\textbf{0.90}"), std::string::npos) << latex;
   EXPECT_NE(latex.find("(paper 1.00)"), std::string::npos);
   EXPECT_NE(latex.find("1 failed run counted as 0 here."), std::string::npos) << latex;
-  EXPECT_NE(table_csv(cells).find(",n_failed\n"), std::string::npos);
+  EXPECT_NE(table_csv(cells).find(",n_failed,stage2_kept_fraction,stage2_perturbed_kept_fraction,stage2_threshold,mark\n"),
+            std::string::npos);
   const std::string table = table_csv(cells);
   EXPECT_NE(table.find("DSP,NeedleReach,"), std::string::npos);
 }
@@ -89,6 +90,59 @@ TEST(ResultsTable, ACellHasTheSameIntervalInEveryTable) {
   // Another root seed gives another stream (the interval is not a constant).
   const auto c = aggregate_table(first, results, {}, 8, 300);
   EXPECT_TRUE(c[0].ci_low != a[0].ci_low || c[0].ci_high != a[0].ci_high);
+}
+
+// A DSP cell whose runs kept under 1 % of their stage-2 samples is the stage-1 policy under another
+// name; one that kept under 1 % of D̃'s samples is DSP trained on D alone. Both are marked, in the
+// CSV, the LaTeX (with the caption saying what the mark means) and the HTML, and only those.
+TEST(ResultsTable, CellsWhoseStage2KeptAlmostNothingAreMarked) {
+  std::string csv =
+      "task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,status,filter_clean,stage2_kept_fraction,"
+      "stage2_perturbed_kept_fraction,stage2_threshold_mean\n";
+  for (int seed = 1; seed <= 3; ++seed) {
+    const std::string s = std::to_string(seed);
+    csv += "NeedleReach,dsp,25,25,gaussian,mean,online," + s + ",0.5,ok,false,0.7500,0.5000,0.1\n";        // normal
+    csv += "NeedleReach,dsp,25,25,gaussian,strict,online," + s + ",0.4,ok,false,0.5100,0.0000,-1.15\n";    // no D̃
+    csv += "NeedleReach,dsp,25,25,gaussian,strict,online," + s + ",0.3,ok,true,0.0050,0.0000,-1.15\n";     // nothing
+    csv += "NeedleReach,dsp,25,25,gaussian,loose,online," + s + ",0.3,ok,true,0.0100,0.0100,0.2\n";        // 1 %: kept
+  }
+  const auto results = read_results(write_temp("marks.csv", csv));
+  TableSpec spec;
+  spec.name = "marks";
+  spec.caption = "marks";
+  auto cell = [](const std::string& threshold, bool filter_clean) {
+    TableCell c;
+    c.task = "NeedleReach";
+    c.method = "dsp";
+    c.noise = "gaussian";
+    c.clean = c.perturbed = 25;
+    c.threshold = threshold;
+    c.filter_clean = filter_clean;
+    c.setting = "(25,25) gaussian";
+    c.method_label = threshold + (filter_clean ? " clean too" : "");
+    return c;
+  };
+  spec.cells = {cell("mean", false), cell("strict", false), cell("strict", true), cell("loose", true)};
+  const auto cells = aggregate_table(spec, results, {}, 1, 200);
+  ASSERT_EQ(cells.size(), 4u);
+  for (const auto& a : cells) EXPECT_EQ(a.runs, 3) << a.cell.method_label;  // filter_clean picks the rows
+  EXPECT_EQ(cells[0].mark, "");
+  EXPECT_EQ(cells[1].mark, "the filter kept no perturbed data (DSP trained on D alone)");
+  EXPECT_EQ(cells[2].mark, "stage 2 saw no data");
+  EXPECT_EQ(cells[3].mark, "");  // exactly 1 % is not under 1 %
+  EXPECT_NEAR(cells[2].stage2_threshold, -1.15, 1e-12);
+  const std::string table = table_csv(cells);
+  EXPECT_NE(table.find(",\"stage 2 saw no data\"\n"), std::string::npos) << table;
+  EXPECT_EQ(table.find("saw no data"), table.rfind("saw no data"));
+  const std::string latex = table_latex(spec, cells, "test");
+  EXPECT_NE(latex.find("$^{\\ddagger}$ stage 2 saw no data: its runs kept under 1\\% of their stage-2 samples."),
+            std::string::npos) << latex;
+  EXPECT_NE(latex.find("$^{\\dagger}$ the filter kept no perturbed data"), std::string::npos) << latex;
+  TableContext context;
+  context.profile = "test";
+  const std::string html = table_html(spec, cells, context);
+  EXPECT_NE(html.find("stage 2 saw no data (stage 2 kept 0.50 % of its samples, 0.00 % of D̃'s; mean γ -1.150000)"),
+            std::string::npos) << html;
 }
 
 TEST(ResultsTable, BadFilesAreNamed) {

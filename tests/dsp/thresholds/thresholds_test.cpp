@@ -27,6 +27,15 @@ TEST(Thresholds, MeanStrictLooseExactly) {
   EXPECT_DOUBLE_EQ(strict_threshold(e), 3.0 - std::sqrt(2.5));
   EXPECT_DOUBLE_EQ(loose_threshold(e), 3.0 + std::sqrt(2.5));
   EXPECT_DOUBLE_EQ(compute_threshold("loose", e), 3.0 + std::sqrt(2.5));
+  // The second reading of strict subtracts the variance itself.
+  EXPECT_DOUBLE_EQ(strict_variance_threshold(e), 3.0 - 2.5);
+  EXPECT_DOUBLE_EQ(compute_threshold("strict_var", e), 0.5);
+  // Small, heavy-tailed errors (as δ is in normalised units): μ̂ − σ̂ lies below zero and drops
+  // everything, μ̂ − σ̂² stays inside the batch and keeps some.
+  const std::vector<double> small = {0.01, 0.01, 0.02, 0.02, 0.03, 0.5};
+  EXPECT_LT(strict_threshold(small), 0.0);
+  EXPECT_GT(strict_variance_threshold(small), 0.01);
+  EXPECT_LT(strict_variance_threshold(small), mean_threshold(small));
 }
 
 TEST(Thresholds, OtsuByHand) {
@@ -144,9 +153,9 @@ TEST(Thresholds, UnknownNameSuggestsNearest) {
   EXPECT_NE(other.find("did you mean 'kmeans'"), std::string::npos) << other;
 }
 
-TEST(Thresholds, RegistryListsAllSix) {
+TEST(Thresholds, RegistryListsThePapersSixAndStrictsSecondReading) {
   const std::vector<std::string> names = threshold_names();
-  const std::vector<std::string> expected = {"mean", "strict", "loose", "otsu", "gmm", "kmeans"};
+  const std::vector<std::string> expected = {"mean", "strict", "strict_var", "loose", "otsu", "gmm", "kmeans"};
   EXPECT_EQ(names, expected);
   for (const ThresholdEntry& e : threshold_registry()) EXPECT_FALSE(e.description.empty());
 }
