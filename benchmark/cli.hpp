@@ -11,8 +11,8 @@ namespace dspbench::cli {
 
 struct Subcommand {
   CLI::App* app = nullptr;
-  // Runs after parsing when this subcommand was chosen; returns the exit code. Errors thrown as
-  // dspbench::Error are printed by main and exit with status 2.
+  // Runs after parsing when this subcommand was chosen; returns the exit code. Any exception
+  // (dspbench::Error or a standard one) is printed by main and exits with status 2.
   std::function<int()> run;
 };
 
