@@ -13,7 +13,9 @@
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/toml_check.hpp"
 #include "data/action_noise.hpp"
+#include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
 
 namespace dspbench {
@@ -43,6 +45,23 @@ std::vector<std::string> strings_of(const toml::table& block, const char* key, c
   }
   DSP_DEMAND(!out.empty(), where(source, *node) << ": '" << key << "' must not be empty");
   return out;
+}
+
+// A string value (or `fallback` when the key is absent); another type is an error at its line.
+std::string string_of(const toml::table& table, const char* key, const std::string& source, std::string fallback) {
+  const toml::node* node = table.get(key);
+  if (!node) return fallback;
+  DSP_DEMAND(node->is_string(), toml_line(source, *node) << ": '" << key << "' must be a string, got " << toml_type_name(*node));
+  return *node->value<std::string>();
+}
+
+// Every name of a list must be known, whether or not a cell of the block uses it (a noise
+// with Ñ = 0, a mode for bc): a typo is never silently the default.
+void demand_known(const std::vector<std::string>& names, const std::vector<std::string>& known, const char* what,
+                  const std::string& at) {
+  for (const auto& name : names)
+    DSP_DEMAND(std::find(known.begin(), known.end(), name) != known.end(),
+               at << ": " << unknown_name_message(what, name, known));
 }
 
 std::string replace_all(std::string text, const std::string& from, const std::string& to) {
@@ -157,15 +176,14 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                  where(source, value) << ": unknown artefact key '" << key.str() << "' (known: name, kind, description, cells)");
     }
     Artefact artefact;
-    auto name = (*a)["name"].value<std::string>();
-    DSP_DEMAND(name && !name->empty(), where(source, node) << ": an artefact needs a 'name'");
-    artefact.name = *name;
+    artefact.name = string_of(*a, "name", source, "");
+    DSP_DEMAND(!artefact.name.empty(), where(source, node) << ": an artefact needs a 'name'");
     for (const auto& other : grid.artefacts)
       DSP_DEMAND(other.name != artefact.name, where(source, node) << ": artefact '" << artefact.name << "' is declared twice");
-    artefact.kind = (*a)["kind"].value_or(std::string("table"));
+    artefact.kind = string_of(*a, "kind", source, "table");
     DSP_DEMAND(artefact.kind == "table" || artefact.kind == "figure",
                where(source, node) << ": artefact kind must be 'table' or 'figure', got '" << artefact.kind << "'");
-    artefact.description = (*a)["description"].value_or(std::string());
+    artefact.description = string_of(*a, "description", source, "");
     const auto* blocks = a->get_as<toml::array>("cells");
     DSP_DEMAND(blocks && !blocks->empty(), where(source, node) << ": artefact '" << artefact.name << "' has no [[artefact.cells]]");
     std::set<std::string> seen;
@@ -198,13 +216,25 @@ Grid parse_grid(const std::string& text, const std::string& source) {
         mixes.emplace_back(static_cast<int>(n->get()), static_cast<int>(n_tilde->get()));
       }
       const auto noises = strings_of(*block, "noise", source, {"none"});
+      std::vector<std::string> known_noises = noise_names();
+      known_noises.push_back("none");
+      demand_known(noises, known_noises, "noise", at);
       const auto methods = strings_of(*block, "methods", source, {});
       DSP_DEMAND(!methods.empty(), at << ": a cell block needs 'methods'");
       const auto thresholds = strings_of(*block, "threshold", source, {"paper"});
+      std::vector<std::string> known_thresholds = thresholds::threshold_names();
+      known_thresholds.push_back("paper");
+      demand_known(thresholds, known_thresholds, "threshold", at);
       const auto modes = strings_of(*block, "mode", source, {"online"});
-      const std::string label = (*block)["label"].value_or(std::string());
-      const std::string paper = (*block)["paper"].value_or(std::string());
-      const bool filter_clean = (*block)["filter_clean"].value_or(true);
+      demand_known(modes, {"online", "offline"}, "mode", at);
+      const std::string label = string_of(*block, "label", source, "");
+      const std::string paper = string_of(*block, "paper", source, "");
+      bool filter_clean = true;
+      if (const toml::node* fc = block->get("filter_clean")) {
+        DSP_DEMAND(fc->is_boolean(), toml_line(source, *fc) << ": 'filter_clean' must be true or false, got "
+                                                            << toml_type_name(*fc));
+        filter_clean = *fc->value<bool>();
+      }
       // A block expands to the product of its lists; a runaway one is a typo, not a plan.
       const double expanded = double(tasks.size()) * mixes.size() * noises.size() * methods.size() *
                               thresholds.size() * modes.size();
@@ -257,9 +287,11 @@ Grid load_grid(const std::string& name_or_path) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
   const std::string path = is_path ? name_or_path : grids_directory() + "/" + name_or_path + ".toml";
   if (!file_exists(path)) {
-    if (is_path) DSP_DEMAND(false, "cannot read grid '" << path << "': no such file");
-    std::vector<std::string> names;
     std::error_code ec;
+    if (is_path)
+      DSP_DEMAND(false, "cannot read grid '" << path << "': "
+                                             << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+    std::vector<std::string> names;
     for (const auto& entry : std::filesystem::directory_iterator(grids_directory(), ec))
       if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
     DSP_DEMAND(false, unknown_name_message("grid", name_or_path, names));

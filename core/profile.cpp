@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <set>
@@ -13,6 +14,7 @@
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/toml_check.hpp"
 
 namespace dspbench {
 
@@ -24,26 +26,57 @@ std::string format_double(double x) {
   return std::string(buffer, result.ptr);
 }
 
-template <class T>
-void read_positive(const toml::table& table, const std::string& source, const char* key, T& out) {
+// Upper bounds of the integer keys. The sizes bound the memory a cell allocates up front (the
+// network is hidden_dim² per layer with its gradient, moments and EMA; evaluation builds every
+// episode's world at once), so a typo is refused here, not met later as std::bad_alloc; the
+// step counts are only kept within int.
+struct IntegerKey {
+  const char* key;
+  int Profile::* field;
+  int64_t max;
+};
+constexpr int64_t kMaxSteps = 100000000;  // 1000 × the paper's 100k
+const IntegerKey kIntegerKeys[] = {
+    {"eval_episodes", &Profile::eval_episodes, 10000},  {"batch_size", &Profile::batch_size, 16384},
+    {"bc_steps", &Profile::bc_steps, kMaxSteps},         {"dp_steps", &Profile::dp_steps, kMaxSteps},
+    {"dsp_stage1_steps", &Profile::dsp_stage1_steps, kMaxSteps},
+    {"dsp_stage2_steps", &Profile::dsp_stage2_steps, kMaxSteps},
+    {"filter_log_every", &Profile::filter_log_every, kMaxSteps},
+    {"hidden_dim", &Profile::hidden_dim, 2048},          {"emb_dim", &Profile::emb_dim, 2048},
+};
+
+void read_integer(const toml::table& table, const std::string& source, const IntegerKey& k, Profile& p) {
+  const auto* node = table.get(k.key);
+  if (!node) return;
+  // as_integer, not value<int64_t>: toml++ would convert a float such as 3e22 with undefined
+  // behaviour (found by fuzz_profile), and a float or string is a mistake, not a number.
+  const auto* integer = node->as_integer();
+  DSP_DEMAND(integer != nullptr, toml_line(source, *node) << ": '" << k.key << "' must be an integer, got " << toml_type_name(*node));
+  const int64_t value = integer->get();
+  DSP_DEMAND(value >= 1 && value <= k.max,
+             toml_line(source, *node) << ": '" << k.key << "' must be an integer in [1, " << k.max << "], got " << value);
+  p.*k.field = static_cast<int>(value);
+}
+
+// A float key: an integer or a float, finite, in [min, max].
+void read_real(const toml::table& table, const std::string& source, const char* key, double min, double max,
+               double& out) {
   const auto* node = table.get(key);
   if (!node) return;
-  if constexpr (std::is_floating_point_v<T>) {
-    auto value = node->value<double>();
-    DSP_DEMAND(value.has_value(), source << ": '" << key << "' must be a number");
-    DSP_DEMAND(*value >= 0, source << ": '" << key << "' must not be negative, got " << *value);
-    out = static_cast<T>(*value);
-  } else {
-    // as_integer, not value<int64_t>: toml++ would convert a float such as 3e22 with undefined
-    // behaviour (found by fuzz_profile).
-    const auto* integer = node->as_integer();
-    DSP_DEMAND(integer != nullptr, source << ": '" << key << "' must be an integer");
-    const int64_t value = integer->get();
-    DSP_DEMAND(value > 0, source << ": '" << key << "' must be positive, got " << value);
-    DSP_DEMAND(static_cast<uint64_t>(value) <= static_cast<uint64_t>(std::numeric_limits<T>::max()),
-               source << ": '" << key << "' is too large, got " << value);
-    out = static_cast<T>(value);
-  }
+  DSP_DEMAND(node->is_number(), toml_line(source, *node) << ": '" << key << "' must be a number, got " << toml_type_name(*node));
+  const double value =
+      node->is_integer() ? static_cast<double>(node->as_integer()->get()) : node->as_floating_point()->get();
+  DSP_DEMAND(std::isfinite(value) && value >= min && value <= max,
+             toml_line(source, *node) << ": '" << key << "' must be in [" << format_double(min) << ", " << format_double(max)
+                               << "], got " << format_double(value));
+  out = value;
+}
+
+std::string read_string(const toml::table& table, const std::string& source, const char* key, std::string fallback) {
+  const auto* node = table.get(key);
+  if (!node) return fallback;
+  DSP_DEMAND(node->is_string(), toml_line(source, *node) << ": '" << key << "' must be a string, got " << toml_type_name(*node));
+  return *node->value<std::string>();
 }
 }  // namespace
 
@@ -85,35 +118,38 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
                                                              << ": unknown profile key '" << key.str() << "'");
   }
   Profile p;
-  p.name = table["name"].value_or(std::filesystem::path(source).stem().string());
-  p.description = table["description"].value_or(std::string());
-  if (const auto* seeds = table.get_as<toml::array>("seeds")) {
+  p.name = read_string(table, source, "name", std::filesystem::path(source).stem().string());
+  p.description = read_string(table, source, "description", "");
+  if (const auto* node = table.get("seeds")) {
+    const auto* seeds = node->as_array();
+    DSP_DEMAND(seeds, toml_line(source, *node) << ": 'seeds' must be a list of integers such as [1, 2, 3], got "
+                                        << toml_type_name(*node));
     p.seeds.clear();
+    std::set<uint64_t> seen;
     for (const auto& s : *seeds) {
+      // TOML integers are 64-bit signed: [0, 2^63) is what a file can state.
       const auto* value = s.as_integer();
-      DSP_DEMAND(value && value->get() >= 0,
-                 source << ":" << s.source().begin.line << ": seeds must be non-negative integers");
-      p.seeds.push_back(static_cast<uint64_t>(value->get()));
+      DSP_DEMAND(value, toml_line(source, s) << ": 'seeds' must list integers, got " << toml_type_name(s));
+      DSP_DEMAND(value->get() >= 0, toml_line(source, s) << ": 'seeds' must be non-negative, got " << value->get());
+      const auto seed = static_cast<uint64_t>(value->get());
+      // A repeated seed is the same run twice: it would count twice in every aggregate.
+      DSP_DEMAND(seen.insert(seed).second, toml_line(source, s) << ": seed " << seed << " is listed twice in 'seeds'");
+      p.seeds.push_back(seed);
     }
-    DSP_DEMAND(!p.seeds.empty(), source << ": 'seeds' must not be empty");
+    DSP_DEMAND(!p.seeds.empty(), toml_line(source, *node) << ": 'seeds' must not be empty");
   }
-  read_positive(table, source, "eval_episodes", p.eval_episodes);
-  read_positive(table, source, "batch_size", p.batch_size);
-  read_positive(table, source, "bc_steps", p.bc_steps);
-  read_positive(table, source, "dp_steps", p.dp_steps);
-  read_positive(table, source, "dsp_stage1_steps", p.dsp_stage1_steps);
-  read_positive(table, source, "dsp_stage2_steps", p.dsp_stage2_steps);
-  read_positive(table, source, "filter_log_every", p.filter_log_every);
-  read_positive(table, source, "perturb_share", p.perturb_share);
-  read_positive(table, source, "hidden_dim", p.hidden_dim);
-  read_positive(table, source, "emb_dim", p.emb_dim);
-  read_positive(table, source, "ema_rate", p.ema_rate);
-  read_positive(table, source, "bc_lr", p.bc_lr);
-  DSP_DEMAND(p.perturb_share <= 1.0, source << ": 'perturb_share' must be in [0, 1], got " << p.perturb_share);
-  DSP_DEMAND(p.ema_rate < 1.0, source << ": 'ema_rate' must be below 1, got " << p.ema_rate);
-  if (auto schedule = table["schedule"].value<std::string>()) p.schedule = *schedule;
+  for (const auto& k : kIntegerKeys) read_integer(table, source, k, p);
+  read_real(table, source, "perturb_share", 0.0, 1.0, p.perturb_share);
+  read_real(table, source, "ema_rate", 0.0, 1.0, p.ema_rate);
+  DSP_DEMAND(p.ema_rate < 1.0, toml_line(source, *table.get("ema_rate")) << ": 'ema_rate' must be below 1, got " << p.ema_rate);
+  read_real(table, source, "bc_lr", 0.0, 1.0, p.bc_lr);
+  constexpr int64_t kMaxFilterRows = 1000000;  // stage-2 steps / filter_log_every rows are kept in memory
+  DSP_DEMAND(p.dsp_stage2_steps / p.filter_log_every <= kMaxFilterRows,
+             source << ": 'dsp_stage2_steps' / 'filter_log_every' = " << p.dsp_stage2_steps / p.filter_log_every
+                    << " filter-log rows; at most " << kMaxFilterRows);
+  p.schedule = read_string(table, source, "schedule", p.schedule);
   DSP_DEMAND(p.schedule == "linear" || p.schedule == "cosine",
-             source << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");
+             toml_line(source, *table.get("schedule")) << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");
   return p;
 }
 
@@ -132,7 +168,9 @@ Profile load_profile(const std::string& name_or_path) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
   const std::string path = is_path ? name_or_path : profiles_directory() + "/" + name_or_path + ".toml";
   if (!is_path && !file_exists(path)) DSP_DEMAND(false, unknown_name_message("profile", name_or_path, profile_names()));
-  DSP_DEMAND(file_exists(path), "cannot read profile '" << path << "': no such file");
+  std::error_code ec;
+  DSP_DEMAND(file_exists(path), "cannot read profile '" << path << "': "
+                                                         << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   return parse_profile(file_format::read_input(path), path);
 }
 

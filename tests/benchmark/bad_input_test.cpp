@@ -119,9 +119,9 @@ TEST(BadInput, NegativeOrZeroCountsAreRefused) {
       {"sweep --grid paper --profile smoke --shard 0/2 --results " + dir + "/r --dry-run", "--shard I/N needs 1 <= I <= N"},
       {"stats --scores /dev/null --reps 0", "--reps must be positive, got 0"},
       {"train --task NeedleReach --method bc --clean 2 --seed 1 --profile " + dir + "/zero.toml" + out,
-       dir + "/zero.toml: 'eval_episodes' must be positive, got 0"},
+       dir + "/zero.toml:1: 'eval_episodes' must be an integer in [1, 10000], got 0"},
       {"train --task NeedleReach --method bc --clean 2 --seed 1 --profile " + dir + "/neg.toml" + out,
-       dir + "/neg.toml: 'bc_steps' must be positive, got -5"},
+       dir + "/neg.toml:2: 'bc_steps' must be an integer in [1, 100000000], got -5"},
   };
   for (const auto& c : cases) {
     const CommandResult r = run(c.args);
