@@ -36,18 +36,24 @@ void CellConfig::validate() const {
   make_method(method);
   DSP_DEMAND(clean >= 0, "--clean must not be negative, got " << clean);
   DSP_DEMAND(perturbed >= 0, "--perturbed must not be negative, got " << perturbed);
+  // Before any allocation: a count near INT_MAX would only fail later as std::bad_alloc.
+  DSP_DEMAND(clean <= kMaxEpisodes, "--clean must be at most " << kMaxEpisodes << " episodes, got " << clean);
+  DSP_DEMAND(perturbed <= kMaxEpisodes, "--perturbed must be at most " << kMaxEpisodes << " episodes, got " << perturbed);
   DSP_DEMAND(clean + perturbed > 0, "--clean and --perturbed are both 0: there is nothing to train on");
-  if (perturbed > 0) {
-    DSP_DEMAND(noise != "none", "--perturbed " << perturbed << " needs --noise (one of gaussian, uniform, poisson, type1, type2, type3)");
+  // Names are checked even where this cell does not use them (a noise with Ñ = 0, a mode for bc):
+  // a typo is never silently the default.
+  if (noise != "none") {
     bool known = false;
     for (const auto& n : noise_names()) known = known || n == noise;
     DSP_DEMAND(known, unknown_name_message("noise", noise, noise_names()));
   }
-  if (has_filter(method)) {
-    thresholds::find_threshold(threshold);
+  if (perturbed > 0)
+    DSP_DEMAND(noise != "none", "--perturbed " << perturbed << " needs --noise (one of gaussian, uniform, poisson, type1, type2, type3)");
+  if (has_filter(method) || threshold != "none") thresholds::find_threshold(threshold);
+  if (has_filter(method) || mode != "none")
     DSP_DEMAND(mode == "online" || mode == "offline", "unknown mode '" << mode << "' (known: online, offline)");
+  if (has_filter(method))
     DSP_DEMAND(clean > 0, "dsp needs clean demonstrations for stage 1: --clean must be positive");
-  }
 }
 
 KeyValues CellConfig::identity() const {

@@ -1,15 +1,23 @@
 // dspbench stats, dspbench compare, dspbench page: the report's statistics, the nightly
 // comparison and the HTML report page (all computed in report/).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "benchmark/cli_numbers.hpp"
 #include "core/error.hpp"
 #include "report/compare.hpp"
 #include "report/page.hpp"
 #include "report/scores.hpp"
 
 namespace dspbench::cli {
+
+namespace {
+// Replicates are held in memory (8 bytes each per statistic); more than this changes no digit
+// a report prints and only exhausts memory.
+constexpr std::size_t kMaxReps = 10000000;
+}  // namespace
 
 Subcommand add_stats(CLI::App& app) {
   struct Args {
@@ -22,15 +30,19 @@ Subcommand add_stats(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("stats", "IQM per method with a stratified-bootstrap CI, from a tidy score CSV");
   sub->add_option("--scores", a->scores, "CSV with columns method, task, seed, score (others ignored)")->required();
-  sub->add_option("--reps", a->reps, "Bootstrap replicates")->capture_default_str();
-  sub->add_option("--seed", a->seed, "Seed of the bootstrap draws")->capture_default_str();
-  sub->add_option("--confidence", a->confidence, "Two-sided interval size in (0, 1)")->capture_default_str();
+  add_number(sub, "--reps", a->reps, "Bootstrap replicates", std::size_t{1}, kMaxReps);
+  add_number(sub, "--seed", a->seed, "Seed of the bootstrap draws");
+  add_number(sub, "--confidence", a->confidence, "Two-sided interval size in (0, 1)", 0.0, 1.0);
   sub->add_flag("--json", a->json, "One JSON object keyed by method");
   return {sub, [a] {
-            DSP_DEMAND(a->reps > 0, "--reps must be positive, got " << a->reps);
             DSP_DEMAND(a->confidence > 0 && a->confidence < 1, "--confidence must be in (0, 1), got " << a->confidence);
             const auto scores = report::read_scores(a->scores);
             const auto summary = report::summarise_scores(scores, a->seed, a->reps, a->confidence);
+            // Scores near ±1e308 overflow the sums of the IQM: an error, never inf or nan printed with exit 0.
+            for (const auto& m : summary)
+              DSP_DEMAND(std::isfinite(m.iqm.point) && std::isfinite(m.iqm.low) && std::isfinite(m.iqm.high),
+                         "'" << a->scores << "': the IQM of method '" << m.method
+                             << "' overflows double precision (its scores are too large in magnitude); rescale them");
             const std::string text = a->json ? report::summary_json(summary) : report::summary_text(summary);
             std::fputs(text.c_str(), stdout);
             return 0;
@@ -48,18 +60,16 @@ Subcommand add_compare(CLI::App& app) {
       "compare", "Compare two results directories cell by cell; exit 1 on a significant regression");
   sub->add_option("--baseline", a->baseline, "Baseline results directory (with results.csv)")->required();
   sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
-  sub->add_option("--margin", a->options.margin,
-                  "Regression when the CI of IQM(candidate) - IQM(baseline) lies entirely below -margin")
-      ->capture_default_str();
-  sub->add_option("--reps", a->options.reps, "Bootstrap replicates for the difference CI")->capture_default_str();
-  sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
-  sub->add_option("--confidence", a->options.confidence, "Two-sided interval size")->capture_default_str();
+  add_number(sub, "--margin", a->options.margin,
+             "Regression when the CI of IQM(candidate) - IQM(baseline) lies entirely below -margin", 0.0, 1.0);
+  add_number(sub, "--reps", a->options.reps, "Bootstrap replicates for the difference CI", std::size_t{1}, kMaxReps);
+  add_number(sub, "--seed", a->options.seed, "Seed of the bootstrap draws");
+  add_number(sub, "--confidence", a->options.confidence, "Two-sided interval size", 0.0, 1.0);
   sub->add_option("--baseline-bench", a->options.baseline_bench, "Google Benchmark JSON of the baseline (default DIR/micro.json)");
   sub->add_option("--candidate-bench", a->options.candidate_bench, "Google Benchmark JSON of the candidate (default DIR/micro.json)");
-  sub->add_option("--speed-tolerance", a->options.speed_tolerance, "Allowed slowdown fraction")->capture_default_str();
+  add_number(sub, "--speed-tolerance", a->options.speed_tolerance, "Allowed slowdown fraction", 0.0, 100.0);
   sub->add_flag("--json", a->json, "Machine-readable output");
   return {sub, [a] {
-            DSP_DEMAND(a->options.reps > 0, "--reps must be positive, got " << a->options.reps);
             DSP_DEMAND(a->options.confidence > 0 && a->options.confidence < 1,
                        "--confidence must be in (0, 1), got " << a->options.confidence);
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
@@ -79,8 +89,8 @@ Subcommand add_page(CLI::App& app) {
       "page", "Write DIR/report/: the paper's tables, figures, claim check and report.html from a results directory");
   sub->add_option("--results", a->results, "Results directory (with results.csv)")->capture_default_str();
   sub->add_option("--profile", a->profile, "Profile named in captions (default: from the result rows)");
-  sub->add_option("--reps", a->options.reps, "Bootstrap replicates")->capture_default_str();
-  sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
+  add_number(sub, "--reps", a->options.reps, "Bootstrap replicates", 1, static_cast<int>(kMaxReps));
+  add_number(sub, "--seed", a->options.seed, "Seed of the bootstrap draws");
   return {sub, [a] {
             const auto written = report::write_report(a->results, a->profile, a->options);
             for (const auto& note : written.notes) std::fprintf(stderr, "dspbench: %s\n", note.c_str());

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "benchmark/cli_numbers.hpp"
 #include "benchmark/grid.hpp"
 #include "benchmark/sweep.hpp"
 #include "core/atomic_file.hpp"
@@ -61,13 +62,13 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_option("--only", a->only, "Only the cells of this artefact (e.g. baselines)");
   sub->add_option("--shard", a->shard, "Run shard I of N (1-based; cells sorted by key, dealt round robin)")
       ->capture_default_str();
-  sub->add_option("--jobs", a->jobs, "Cells run at once (cores beyond them go to each cell's training threads)")->capture_default_str();
+  add_number(sub, "--jobs", a->jobs, "Cells run at once (cores beyond them go to each cell's training threads)", 1,
+             kMaxThreads);
   sub->add_flag("--dry-run", a->dry_run, "Print the cell counts per artefact and the estimated CPU-hours; run nothing");
   sub->add_flag("--collect", a->collect,
                 "Compute nothing: merge every finished cell in --results into results.csv and write the artefacts");
   sub->add_flag("--quiet", a->quiet, "No progress lines");
   return {sub, [a] {
-            DSP_DEMAND(a->jobs > 0, "--jobs must be positive, got " << a->jobs);
             const auto [shard_index, shard_count] = parse_shard(a->shard);
             const Grid grid = load_grid(a->grid);
             const Profile profile = load_profile(a->profile);

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "benchmark/cli_numbers.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
@@ -70,31 +71,33 @@ Subcommand add_expert(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("expert", "Roll out the scripted expert and print its success rate, or --save its demonstrations to a dataset file");
   sub->add_option("--task", a->task, "Task name (see `dspbench tasks`)")->required();
-  sub->add_option("--episodes", a->episodes, "Number of episodes")->capture_default_str();
-  sub->add_option("--seed", a->seed, "Seed of the scene stream")->capture_default_str();
+  add_number(sub, "--episodes", a->episodes, "Number of episodes");
+  add_number(sub, "--seed", a->seed, "Seed of the scene stream");
   sub->add_option("--perturb", a->perturb, "Trajectory perturbation: its number or name (default: clean expert)");
-  sub->add_option("--threads", a->threads, "Episodes simulated at once")->capture_default_str();
+  add_number(sub, "--threads", a->threads, "Episodes simulated at once", 1, kMaxThreads);
   sub->add_flag("--json", a->json, "Print one JSON object");
   sub->add_option("--save", a->save,
                   "Write demonstrations to FILE instead (a versioned, checksummed dspbench dataset file for "
                   "`train --dataset`): --episodes successful clean-expert episodes (D) and --perturbed episodes "
                   "(D~) with --noise, as `train` would generate them with this --seed and --profile");
-  sub->add_option("--perturbed", a->perturbed, "With --save: perturbed episodes to add")->capture_default_str();
+  add_number(sub, "--perturbed", a->perturbed, "With --save: perturbed episodes to add");
   sub->add_option("--noise", a->noise, "With --save: gaussian, uniform, poisson, type1, type2 or type3")
       ->capture_default_str();
   sub->add_option("--profile", a->profile, "With --save: profile whose perturb_share is used")->capture_default_str();
   return {sub, [a] {
-            DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
             const TaskSpec& spec = task_spec(a->task);
             DSP_DEMAND(a->episodes > 0 || (!a->save.empty() && a->episodes == 0 && a->perturbed > 0),
                        "--episodes must be positive, got " << a->episodes);
+            DSP_DEMAND(a->episodes <= kMaxEpisodes, "--episodes must be at most " << kMaxEpisodes << ", got " << a->episodes);
             if (!a->save.empty()) {
               DSP_DEMAND(a->perturb.empty(), "--perturb does not apply to --save (use --perturbed and --noise)");
               DSP_DEMAND(a->perturbed >= 0, "--perturbed must not be negative, got " << a->perturbed);
-              if (a->perturbed > 0) {
+              DSP_DEMAND(a->perturbed <= kMaxEpisodes,
+                         "--perturbed must be at most " << kMaxEpisodes << " episodes, got " << a->perturbed);
+              if (a->perturbed > 0) DSP_DEMAND(a->noise != "none", "--perturbed " << a->perturbed << " needs --noise");
+              if (a->noise != "none") {  // also with --perturbed 0: a typo is never ignored
                 bool known = false;
                 for (const auto& n : noise_names()) known = known || n == a->noise;
-                DSP_DEMAND(a->noise != "none", "--perturbed " << a->perturbed << " needs --noise");
                 DSP_DEMAND(known, unknown_name_message("noise", a->noise, noise_names()));
               }
               const Profile profile = load_profile(a->profile);

@@ -4,6 +4,7 @@
 
 #include "benchmark/cell.hpp"
 #include "benchmark/cli.hpp"
+#include "benchmark/cli_numbers.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
@@ -23,23 +24,23 @@ Subcommand add_train(CLI::App& app) {
   auto* sub = app.add_subcommand("train", "Generate data, train one method, evaluate, write one result row");
   sub->add_option("--task", a->cell.task, "Task name")->required();
   sub->add_option("--method", a->cell.method, "bc, dp or dsp")->required();
-  sub->add_option("--clean", a->cell.clean, "Clean episodes N")->required();
-  sub->add_option("--perturbed", a->cell.perturbed, "Perturbed episodes Ñ")->capture_default_str();
+  add_number(sub, "--clean", a->cell.clean, "Clean episodes N")->required();
+  add_number(sub, "--perturbed", a->cell.perturbed, "Perturbed episodes Ñ");
   sub->add_option("--noise", a->cell.noise, "gaussian, uniform, poisson, type1, type2 or type3")->capture_default_str();
   sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, loose, otsu, gmm, kmeans)")
       ->capture_default_str();
   sub->add_option("--mode", a->cell.mode, "DSP filtering mode: online or offline")->capture_default_str();
   sub->add_option("--filter-clean", a->cell.filter_clean, "Score and drop clean samples of a mixed batch too")
       ->capture_default_str();
-  sub->add_option("--seed", a->cell.seed, "Seed of everything in the cell")->required();
+  add_number(sub, "--seed", a->cell.seed, "Seed of everything in the cell")->required();
   sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();
-  sub->add_option("--threads", a->threads, "Threads for simulation, and up to two for training (results do not depend on it)")->capture_default_str();
+  add_number(sub, "--threads", a->threads, "Threads for simulation, and up to two for training (results do not depend on it)",
+             1, kMaxThreads);
   sub->add_option("--out", a->out, "Result CSV to write (atomically)")->required();
   sub->add_option("--dataset", a->dataset,
                   "Train on the first --clean / --perturbed episodes of this file (written by `dspbench expert "
                   "--save`) instead of generating them; its task, noise and perturb share must match");
   return {sub, [a] {
-            DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
             demand_writable_directory(directory_of(a->out));  // before the training, not after

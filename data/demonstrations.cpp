@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 
 #include "core/error.hpp"
@@ -115,6 +116,10 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
   DSP_DEMAND(o.clean_episodes >= 0, "the number of clean episodes must not be negative, got " << o.clean_episodes);
   DSP_DEMAND(o.perturbed_episodes >= 0, "the number of perturbed episodes must not be negative, got "
                                             << o.perturbed_episodes);
+  DSP_DEMAND(o.clean_episodes <= kMaxEpisodes && o.perturbed_episodes <= kMaxEpisodes,
+             "at most " << kMaxEpisodes << " clean and " << kMaxEpisodes << " perturbed episodes, got "
+                        << o.clean_episodes << " and " << o.perturbed_episodes);
+  DSP_DEMAND(o.max_attempts_per_episode > 0, "max_attempts_per_episode must be positive, got " << o.max_attempts_per_episode);
   const TaskSpec spec = task_spec(o.task);
   const bool trajectory = trajectory_type(o.noise) != 0;
   if (o.perturbed_episodes > 0) {
@@ -132,7 +137,9 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
   // Clean set: attempt k always uses the same scene; run attempts in parallel chunks and keep
   // the first successes in attempt order, so the set does not depend on the thread count.
   std::vector<Episode> kept;
-  const int max_attempts = std::max(1, o.clean_episodes * o.max_attempts_per_episode);
+  // In 64 bits, then clamped: clean × 20 overflows int from 107374183 clean episodes on.
+  const int max_attempts = static_cast<int>(std::clamp<int64_t>(
+      int64_t{o.clean_episodes} * o.max_attempts_per_episode, 1, std::numeric_limits<int>::max()));
   int attempts = 0;
   while (static_cast<int>(kept.size()) < o.clean_episodes) {
     DSP_DEMAND(attempts < max_attempts, "the " << spec.name << " expert succeeded in only " << kept.size() << " of "

@@ -10,6 +10,10 @@
 
 namespace dspbench {
 
+// Most episodes a demonstration set may hold (clean or perturbed): about 1 GiB of transitions at
+// 50 steps for the widest task. The paper uses at most 100 + 100.
+constexpr int kMaxEpisodes = 100000;
+
 struct DemoOptions {
   std::string task;
   int clean_episodes = 0;

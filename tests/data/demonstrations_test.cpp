@@ -8,6 +8,7 @@
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
+#include "tests/error_text.hpp"
 
 namespace dspbench {
 namespace {
@@ -143,6 +144,23 @@ TEST(Demonstrations, BadRequestsAreExplained) {
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()), "task NeedleReach has no trajectory-level perturbation type 3");
   }
+}
+
+// clean × max_attempts_per_episode used to be an int product: 2 × 2^30 wrapped to a negative
+// limit, clamped to one attempt, and the second clean episode was refused after a single try.
+TEST(Demonstrations, TheAttemptLimitDoesNotOverflow) {
+  DemoOptions o = needle_reach(2, 0, "none");
+  o.max_attempts_per_episode = 1 << 30;
+  const DemoSet d = generate_demonstrations(o);
+  EXPECT_EQ(d.clean.episodes, 2);
+  EXPECT_GE(d.clean_attempts, 2);
+}
+
+TEST(Demonstrations, AbsurdCountsAreRefusedBeforeAnyAllocation) {
+  EXPECT_EQ(testing::error_text([] { generate_demonstrations(needle_reach(1, kMaxEpisodes + 1, "gaussian")); }),
+            "at most 100000 clean and 100000 perturbed episodes, got 1 and 100001");
+  EXPECT_EQ(testing::error_text([] { generate_demonstrations(needle_reach(2147483647, 0, "none")); }),
+            "at most 100000 clean and 100000 perturbed episodes, got 2147483647 and 0");
 }
 
 }  // namespace

@@ -174,7 +174,7 @@ TEST(StatsCommand, PrintsOneRowPerMethodAndJson) {
   EXPECT_NE(missing.out.find("cannot read scores '/nonexistent/s.csv': no such file"), std::string::npos);
   const CliRun conf = run("stats --scores " + path + " --confidence 1.5");
   EXPECT_EQ(conf.status, 2);
-  EXPECT_NE(conf.out.find("--confidence must be in (0, 1), got 1.5"), std::string::npos) << conf.out;
+  EXPECT_NE(conf.out.find("--confidence must be a finite number in [0, 1], got 1.5"), std::string::npos) << conf.out;
 }
 
 }  // namespace
