@@ -1,11 +1,13 @@
 // dspbench threshold: a filter threshold over a list of errors.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "core/error.hpp"
 #include "dsp/thresholds/error_list.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
@@ -26,6 +28,10 @@ Subcommand add_threshold(CLI::App& app) {
             const thresholds::ErrorList errors = thresholds::read_error_list_with_lines(a->errors);
             thresholds::validate_for_threshold(errors, entry.name);
             const double value = thresholds::compute_threshold(entry.name, errors.values);
+            // Errors near 1e308 overflow the sums behind a threshold: an error, never inf or nan with exit 0.
+            DSP_DEMAND(std::isfinite(value), "the " << entry.name << " threshold of '" << a->errors
+                                                    << "' overflows double precision (its errors are too large); "
+                                                    << "rescale them");
             if (a->json)
               std::cout << nlohmann::json{{"method", std::string(entry.name)}, {"threshold", value},
                                           {"n", errors.values.size()}}.dump()

@@ -60,6 +60,10 @@ void write_file_atomically(const std::string& path, const std::string& content) 
 std::string read_file(const std::string& path) {
   std::error_code ec;
   DSP_DEMAND(!std::filesystem::is_directory(path, ec), "cannot read '" << path << "': it is a directory");
+  // Checked before opening: a device never ends (/dev/zero), a FIFO blocks the open.
+  const auto status = std::filesystem::status(path, ec);
+  DSP_DEMAND(!std::filesystem::exists(status) || std::filesystem::is_regular_file(status),
+             "cannot read '" << path << "': not a regular file");
   std::ifstream in(path, std::ios::binary);
   DSP_DEMAND(in.good(), "cannot read '" << path << "': " << (file_exists(path) ? "unreadable" : "no such file"));
   std::ostringstream buffer;

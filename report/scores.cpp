@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -40,7 +41,9 @@ bool parse_seed(const std::string& text, uint64_t& out) {
 }  // namespace
 
 std::map<std::string, MethodScores> read_scores(const std::string& path) {
-  DSP_DEMAND(file_exists(path), "cannot read scores '" << path << "': no such file");
+  std::error_code ec;
+  DSP_DEMAND(file_exists(path), "cannot read scores '" << path << "': "
+                                                        << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
   return parse_scores(read_file(path), path);
 }
 

@@ -51,8 +51,10 @@ std::optional<double> parse_finite(std::string_view token) {
 }  // namespace
 
 ErrorList read_error_list_with_lines(const std::string& path) {
+  // Regular files only, checked before opening: a FIFO would block the open, /dev/zero never ends.
+  DSP_DEMAND(file_exists(path), "cannot open error list '" << path << "' (missing or not a regular file)");
   std::ifstream file(path);
-  DSP_DEMAND(file.good() && file_exists(path), "cannot open error list '" << path << "' (missing or unreadable file)");
+  DSP_DEMAND(file.good(), "cannot open error list '" << path << "' (unreadable file)");
   std::ostringstream buffer;
   buffer << file.rdbuf();
   return parse_error_list(buffer.str(), path);
