@@ -118,27 +118,30 @@ FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<Resu
     if (r.method != "dsp" || r.config_hash.empty()) continue;
     const std::string path = cells_dir + "/" + r.config_hash + ".filter.csv";
     if (!file_exists(path)) continue;
-    std::vector<FilterPoint> log;
-    const std::string body = file_format::read_sealed(path, "filter_log");
-    try {
-      io::CSVReader<3, io::trim_chars<' '>> in(path.c_str(), body.data(), body.data() + body.size());
-      in.read_header(io::ignore_extra_column, "step", "recall", "accuracy");
-      std::string step, recall, accuracy;
-      while (in.read_row(step, recall, accuracy)) {
-        FilterPoint p;
-        p.step = std::stod(step);
-        p.recall = recall.empty() ? NAN : std::stod(recall);
-        p.accuracy = accuracy.empty() ? NAN : std::stod(accuracy);
-        log.push_back(p);
-      }
-    } catch (const io::error::base& e) {
-      DSP_DEMAND(false, "cannot read filter log '" << path << "': " << e.what());
-    } catch (const std::logic_error&) {  // std::stod: not a number, or out of range
-      DSP_DEMAND(false, "cannot read filter log '" << path << "': a value is not a number");
-    }
-    out[r.config_hash] = std::move(log);
+    out[r.config_hash] = parse_filter_log(file_format::read_sealed(path, "filter_log"), path);
   }
   return out;
+}
+
+std::vector<FilterPoint> parse_filter_log(const std::string& body, const std::string& path) {
+  std::vector<FilterPoint> log;
+  try {
+    io::CSVReader<3, io::trim_chars<' '>> in(path.c_str(), body.data(), body.data() + body.size());
+    in.read_header(io::ignore_extra_column, "step", "recall", "accuracy");
+    std::string step, recall, accuracy;
+    while (in.read_row(step, recall, accuracy)) {
+      FilterPoint p;
+      p.step = std::stod(step);
+      p.recall = recall.empty() ? NAN : std::stod(recall);
+      p.accuracy = accuracy.empty() ? NAN : std::stod(accuracy);
+      log.push_back(p);
+    }
+  } catch (const io::error::base& e) {
+    DSP_DEMAND(false, "cannot read filter log '" << path << "': " << e.what());
+  } catch (const std::logic_error&) {  // std::stod: not a number, or out of range
+    DSP_DEMAND(false, "cannot read filter log '" << path << "': a value is not a number");
+  }
+  return log;
 }
 
 std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs, uint64_t seed,

@@ -43,6 +43,8 @@ struct FilterPoint {
 // config_hash → log; rows without a log are absent.
 using FilterLogs = std::map<std::string, std::vector<FilterPoint>>;
 FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<ResultRecord>& results);
+// One log's rows from its body (the text after the dspbench header line); `path` names it in errors.
+std::vector<FilterPoint> parse_filter_log(const std::string& body, const std::string& path);
 
 std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs,
                                      uint64_t seed, int reps);

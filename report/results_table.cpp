@@ -109,7 +109,10 @@ std::string reported_key(const std::string& table, const std::string& row, const
 
 std::map<std::string, PaperValue> read_reported(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read the paper's numbers '" << path << "': no such file");
-  const std::string body = file_format::read_input(path);
+  return parse_reported(file_format::read_input(path), path);
+}
+
+std::map<std::string, PaperValue> parse_reported(const std::string& body, const std::string& path) {
   std::map<std::string, PaperValue> out;
   try {
     io::CSVReader<5, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),

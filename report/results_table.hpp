@@ -31,6 +31,8 @@ struct PaperValue {
 };
 // (table, row, column) → value, from reported.csv.
 std::map<std::string, PaperValue> read_reported(const std::string& path);
+// The same from the file's text (after any dspbench header line); `path` names it in errors.
+std::map<std::string, PaperValue> parse_reported(const std::string& body, const std::string& path);
 std::string reported_key(const std::string& table, const std::string& row, const std::string& column);
 
 // One cell of a comparison table: which rows it aggregates and where the paper reports it.
