@@ -62,4 +62,20 @@ CLI::Option* add_number(CLI::App* app, const std::string& flag, T& target, const
   return option;
 }
 
+// A boolean option that takes exactly true/false (or 1/0); CLI11 alone also reads "5" or "yes" as true.
+inline CLI::Option* add_bool(CLI::App* app, const std::string& flag, bool& target, const std::string& help) {
+  bool* out = &target;
+  auto* option = app->add_option_function<std::string>(
+      flag,
+      [out, flag](const std::string& text) {
+        DSP_DEMAND(text == "true" || text == "false" || text == "1" || text == "0",
+                   flag << " must be true or false, got '" << text << "'");
+        *out = text == "true" || text == "1";
+      },
+      help);
+  option->default_str(target ? "true" : "false");
+  option->type_name("BOOL");
+  return option;
+}
+
 }  // namespace dspbench::cli

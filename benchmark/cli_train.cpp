@@ -30,8 +30,7 @@ Subcommand add_train(CLI::App& app) {
   sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, loose, otsu, gmm, kmeans)")
       ->capture_default_str();
   sub->add_option("--mode", a->cell.mode, "DSP filtering mode: online or offline")->capture_default_str();
-  sub->add_option("--filter-clean", a->cell.filter_clean, "Score and drop clean samples of a mixed batch too")
-      ->capture_default_str();
+  add_bool(sub, "--filter-clean", a->cell.filter_clean, "Score and drop clean samples of a mixed batch too");
   add_number(sub, "--seed", a->cell.seed, "Seed of everything in the cell")->required();
   sub->add_option("--profile", a->profile, "Profile name or .toml path")->capture_default_str();
   add_number(sub, "--threads", a->threads, "Threads for simulation, and up to two for training (results do not depend on it)",
