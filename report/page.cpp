@@ -18,6 +18,7 @@
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/process.hpp"
 #include "core/rng.hpp"
 #include "report/stats.hpp"
 
@@ -117,7 +118,12 @@ FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<Resu
   for (const auto& r : results) {
     if (r.method != "dsp" || r.config_hash.empty()) continue;
     const std::string path = cells_dir + "/" + r.config_hash + ".filter.csv";
-    if (!file_exists(path)) continue;
+    if (!file_exists(path)) {
+      // A finished DSP run always logs its filter: a lost log would silently drop it from the figures.
+      DSP_DEMAND(r.status != "ok", "filter log '" << path << "' of finished result " << r.config_hash
+                                                  << " is missing; rerun dspbench sweep to recompute the cell");
+      continue;
+    }
     std::vector<FilterPoint> log;
     const std::string body = file_format::read_sealed(path, "filter_log");
     try {
@@ -364,11 +370,7 @@ struct Figure {
   std::string name, title, caption;
 };
 
-bool have_program(const std::string& program) {
-  if (program.empty()) return false;
-  if (program.find('/') != std::string::npos) return file_exists(program);
-  return std::system(("command -v " + program + " > /dev/null 2>&1").c_str()) == 0;
-}
+bool have_program(const std::string& program) { return !find_program(program).empty(); }
 
 // Writes name.gp (and its data, already written) and runs gnuplot for PNG and PDF.
 bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
@@ -377,8 +379,8 @@ bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::
   script += "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset output '" + name + ".png'\n" + body;
   script += "set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'\nset output '" + name + ".pdf'\nreplot\nunset output\n";
   file_format::write_sealed(dir + "/" + name + ".gp", "report", script);
-  const std::string cmd = "cd '" + dir + "' && " + gnuplot + " " + name + ".gp > " + name + ".log 2>&1";
-  if (std::system(cmd.c_str()) != 0 || !file_exists(dir + "/" + name + ".png")) {
+  // No shell: the results directory's name may hold any character.
+  if (run_program({gnuplot, name + ".gp"}, dir, name + ".log") != 0 || !file_exists(dir + "/" + name + ".png")) {
     notes.push_back("gnuplot failed on " + dir + "/" + name + ".gp (see " + name + ".log)");
     return false;
   }
@@ -402,6 +404,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   ReportFiles rep;
   const auto results = read_results(results_dir + "/results.csv");
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
+  // Every input is read and checked before the first file is written.
+  const FilterLogs logs = read_filter_logs(results_dir + "/cells", results);
   std::string reported_path = options.reported_csv;
   if (reported_path.empty()) reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
   std::map<std::string, PaperValue> reported;
@@ -452,7 +456,6 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   std::vector<Figure> figures;
   std::vector<std::string> figure_gaps;
   const bool gnuplot = have_program(options.gnuplot);
-  const FilterLogs logs = read_filter_logs(results_dir + "/cells", results);
   if (!gnuplot) {
     rep.notes.push_back("gnuplot not found" + (options.gnuplot.empty() ? std::string() : " ('" + options.gnuplot + "')") +
                         ": figures skipped (apt-get install gnuplot-nox)");
