@@ -160,6 +160,13 @@ Grid parse_grid(const std::string& text, const std::string& source) {
     auto name = (*a)["name"].value<std::string>();
     DSP_DEMAND(name && !name->empty(), where(source, node) << ": an artefact needs a 'name'");
     artefact.name = *name;
+    // The name becomes artefacts/<name>.csv: no separators, dots or anything a shell or a path
+    // would read specially, checked now rather than after every cell has run.
+    DSP_DEMAND(artefact.name.size() <= 64 && artefact.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
+                                                                              "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") ==
+                                                 std::string::npos && artefact.name[0] != '-',
+               where(source, node) << ": artefact name '" << artefact.name
+                                   << "' must be 1-64 letters, digits, '_' or '-' (not starting with '-'): it names files");
     for (const auto& other : grid.artefacts)
       DSP_DEMAND(other.name != artefact.name, where(source, node) << ": artefact '" << artefact.name << "' is declared twice");
     artefact.kind = (*a)["kind"].value_or(std::string("table"));
