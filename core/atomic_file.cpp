@@ -1,9 +1,13 @@
 #include "core/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/random.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -22,15 +26,49 @@ void fsync_directory_of(const std::filesystem::path& path) {
     ::close(fd);
   }
 }
-}  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::filesystem::path target(path);
-  // Host and pid: processes on different nodes writing into one shared directory never share a temporary.
-  char host[64] = {0};
+std::string host_name() {
+  char host[256] = {0};
   ::gethostname(host, sizeof(host) - 1);
-  const std::string temporary = path + ".tmp." + host + "." + std::to_string(::getpid());
-  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string h(host);
+  // The name goes into file names: nothing that could be a path separator.
+  for (char& c : h)
+    if (c == '/' || c == '\0') c = '_';
+  return h.empty() ? "host" : h;
+}
+
+std::string random_hex() {
+  unsigned char bytes[8];
+  size_t got = 0;
+  while (got < sizeof(bytes)) {
+    const ssize_t n = ::getrandom(bytes + got, sizeof(bytes) - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    DSP_DEMAND(n > 0, "cannot draw a random temporary name: " << std::strerror(errno));
+    got += static_cast<size_t>(n);
+  }
+  char out[17];
+  for (int i = 0; i < 8; ++i) std::snprintf(out + 2 * i, 3, "%02x", bytes[i]);
+  return out;
+}
+
+// "<name>.tmp.<host>.<pid>.<16 random hex digits>": the random part makes the name
+// unpredictable; host and pid let the next run tell a dead writer's leftover from a live one's.
+// O_EXCL | O_NOFOLLOW: never opens a file or symlink someone planted under that name.
+int open_temporary(const std::string& path, std::string& temporary) {
+  const std::string prefix = path + ".tmp." + host_name() + "." + std::to_string(::getpid()) + ".";
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    temporary = prefix + random_hex();
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  errno = EEXIST;
+  return -1;
+}
+
+// Writes and syncs `content` into a fresh temporary beside `path`; returns its name.
+std::string write_temporary(const std::string& path, const std::string& content) {
+  std::string temporary;
+  const int fd = open_temporary(path, temporary);
   DSP_DEMAND(fd >= 0, "cannot write '" << path << "': " << std::strerror(errno));
   size_t written = 0;
   while (written < content.size()) {
@@ -44,17 +82,82 @@ void write_file_atomically(const std::string& path, const std::string& content) 
     }
     written += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (::fsync(fd) != 0) {
+    const int saved = errno;
+    ::close(fd);
+    ::unlink(temporary.c_str());
+    DSP_DEMAND(false, "cannot write '" << path << "': " << std::strerror(saved));
+  }
+  if (::close(fd) != 0) {
     const int saved = errno;
     ::unlink(temporary.c_str());
     DSP_DEMAND(false, "cannot write '" << path << "': " << std::strerror(saved));
   }
-  if (::rename(temporary.c_str(), path.c_str()) != 0) {
-    const int saved = errno;
-    ::unlink(temporary.c_str());
-    DSP_DEMAND(false, "cannot move the finished file into '" << path << "': " << std::strerror(saved));
+  return temporary;
+}
+
+// The writer of a temporary's name, when it is one of ours: host and pid.
+bool parse_temporary(const std::string& name, std::string& host, long& pid) {
+  const size_t tmp = name.rfind(".tmp.");
+  if (tmp == std::string::npos) return false;
+  std::string rest = name.substr(tmp + 5);  // <host>.<pid>[.<random>]
+  size_t dot = rest.rfind('.');
+  if (dot == std::string::npos) return false;
+  const std::string last = rest.substr(dot + 1);
+  const bool random_tail = last.size() == 16 && last.find_first_not_of("0123456789abcdef") == std::string::npos;
+  if (random_tail) {
+    rest.resize(dot);  // older builds wrote <host>.<pid> without the random part
+    dot = rest.rfind('.');
+    if (dot == std::string::npos) return false;
   }
-  fsync_directory_of(target);
+  const std::string digits = rest.substr(dot + 1);
+  if (digits.empty() || digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return false;
+  host = rest.substr(0, dot);
+  pid = std::stol(digits);
+  return !host.empty() && pid > 0;
+}
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  write_files_atomically({{path, content}});
+}
+
+void write_files_atomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::string> temporaries;
+  try {
+    for (const auto& [path, content] : files) temporaries.push_back(write_temporary(path, content));
+  } catch (...) {
+    for (const auto& t : temporaries) ::unlink(t.c_str());
+    throw;
+  }
+  for (size_t i = 0; i < files.size(); ++i) {
+    const std::string& path = files[i].first;
+    if (::rename(temporaries[i].c_str(), path.c_str()) != 0) {
+      const int saved = errno;
+      for (size_t j = i; j < files.size(); ++j) ::unlink(temporaries[j].c_str());
+      DSP_DEMAND(false, "cannot move the finished file into '" << path << "': " << std::strerror(saved));
+    }
+    fsync_directory_of(std::filesystem::path(path));
+  }
+}
+
+int remove_stale_temporaries(const std::string& dir) {
+  const std::string here = host_name();
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    std::string host;
+    long pid = 0;
+    if (!parse_temporary(name, host, pid) || host != here) continue;
+    if (pid == ::getpid()) continue;
+    // Only a writer that is certainly gone: EPERM means the pid is alive (someone else's).
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code type_ec;
+    if (!entry.is_regular_file(type_ec) && !entry.is_symlink(type_ec)) continue;
+    if (::unlink(entry.path().c_str()) == 0) ++removed;
+  }
+  return removed;
 }
 
 std::string read_file(const std::string& path) {
@@ -87,10 +190,8 @@ void demand_writable_directory(const std::string& dir) {
   std::error_code ec;
   DSP_DEMAND(std::filesystem::exists(dir, ec), "cannot write into '" << dir << "': no such directory");
   DSP_DEMAND(std::filesystem::is_directory(dir, ec), "cannot write into '" << dir << "': not a directory");
-  char host[64] = {0};
-  ::gethostname(host, sizeof(host) - 1);
-  const std::string probe = dir + "/.dspbench_probe." + host + "." + std::to_string(::getpid());
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::string probe;
+  const int fd = open_temporary(dir + "/.dspbench_probe", probe);
   DSP_DEMAND(fd >= 0, "cannot write into '" << dir << "': " << std::strerror(errno));
   // One byte really written and synced: a full disk fails here, not after hours of training.
   const bool ok = ::write(fd, "x", 1) == 1 && ::fsync(fd) == 0;
