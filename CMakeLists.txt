@@ -14,6 +14,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
 #   -DDSPBENCH_FUZZ=ON      libFuzzer targets in fuzz/ (needs CXX=clang++; build-fuzz)
 option(DSPBENCH_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(DSPBENCH_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
+#   -DDSPBENCH_TEST_HOOKS=ON also builds dspbench_test_hooks, the executable whose fault injection
+#   (DSPBENCH_FAULT, core/fault.hpp) works; tests/ turns it on. `dspbench` never has it.
+option(DSPBENCH_TEST_HOOKS "Also build dspbench_test_hooks (fault injection for the tests)" OFF)
 if(DSPBENCH_SANITIZE)
   # -O2 instead of -O3: shorter builds, and GCC 12.2's -O3 -march=native miscompiles braced
   # constants; -march=native stays (the GEMM in nn/ needs AVX-512).
@@ -70,7 +73,7 @@ add_custom_target(dspbench_build_info
           -DPROJECT_VERSION=${PROJECT_VERSION} -DCMAKE_CXX_COMPILER_ID=${CMAKE_CXX_COMPILER_ID}
           -DCMAKE_CXX_COMPILER_VERSION=${CMAKE_CXX_COMPILER_VERSION} -DCMAKE_BUILD_TYPE=${CMAKE_BUILD_TYPE}
           "-DDSPBENCH_CXX_FLAGS=${CMAKE_CXX_FLAGS} ${DSPBENCH_CXX_FLAGS_BUILD}"
-          -DBULLET_VERSION_STRING=${BULLET_VERSION_STRING} -DDSPBENCH_PROFILE=${DSPBENCH_PROFILE}
+          -DDSPBENCH_PROFILE=${DSPBENCH_PROFILE}
           -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
   BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/core/build_info.hpp
   COMMENT "Recording the git commit and build flags")
@@ -91,6 +94,8 @@ endfunction()
 dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 add_dependencies(dspbench_core dspbench_build_info)
 target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
+# The Bullet version recorded in rows comes from its headers (core/provenance.cpp).
+target_include_directories(dspbench_core PRIVATE $<TARGET_PROPERTY:Bullet::Bullet,INTERFACE_INCLUDE_DIRECTORIES>)
 dspbench_library(dspbench_nn nn dspbench_core)
 dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
 dspbench_library(dspbench_data data dspbench_envs)
@@ -107,9 +112,12 @@ target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
 
 # Each subcommand group lives in its own benchmark/cli_*.cpp, registered from main.cpp.
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/cli_*.cpp)
-add_executable(dspbench benchmark/main.cpp ${_cli_srcs})
-target_link_libraries(dspbench PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
-target_compile_definitions(dspbench PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# Compiled once, linked into dspbench and (for the tests) dspbench_test_hooks.
+add_library(dspbench_cli OBJECT benchmark/main.cpp ${_cli_srcs})
+target_link_libraries(dspbench_cli PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
+target_compile_definitions(dspbench_cli PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(dspbench $<TARGET_OBJECTS:dspbench_cli>)
+target_link_libraries(dspbench PRIVATE dspbench_harness CLI11::CLI11)
 
 add_executable(dspbench_micro benchmark/micro.cpp)
 target_link_libraries(dspbench_micro PRIVATE dspbench_warnings dspbench_harness benchmark::benchmark)
@@ -121,4 +129,11 @@ endif()
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
+endif()
+# The same executable with the hooks of core/fault.cpp compiled in: its own copy of fault.cpp
+# is an object file, so the linker never takes the hook-less one from libdspbench_core.a.
+if(DSPBENCH_TEST_HOOKS)
+  add_executable(dspbench_test_hooks $<TARGET_OBJECTS:dspbench_cli> core/fault.cpp)
+  target_compile_definitions(dspbench_test_hooks PRIVATE DSPBENCH_TEST_HOOKS)
+  target_link_libraries(dspbench_test_hooks PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
 endif()

@@ -6,22 +6,24 @@
 //   eval.actions              the policy's actions at that evaluation time step
 //   eval.physics              episode 0's physics state at that evaluation time step
 //   demo.physics              perturbed demonstration 0's physics state at that time step
-// Unset (always, outside tests) it costs one getenv per call site and changes nothing.
+// DSPBENCH_SWEEP_FAIL=<text> makes the sweep's cells whose label contains <text> throw.
+//
+// The hooks exist only in the test build of the executable (dspbench_test_hooks, built when the
+// tests are: core/fault.cpp compiled a second time with DSPBENCH_TEST_HOOKS). In `dspbench`
+// itself every function below answers "no fault", and a set variable is reported once on stderr
+// as ignored, so a real run can never be steered or its cache poisoned by them.
 #pragma once
 
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
 namespace dspbench {
 
 // The step at which `site` is to fail, or -1.
-inline int fault_step(const char* site) {
-  const char* spec = std::getenv("DSPBENCH_FAULT");
-  if (!spec) return -1;
-  const char* at = std::strchr(spec, '@');
-  if (!at || std::string(spec, at) != site) return -1;
-  return std::atoi(at + 1);
-}
+int fault_step(const char* site);
+// The value of a test-hook variable (DSPBENCH_SWEEP_FAIL), or "" (always "" outside test builds).
+std::string test_hook(const char* variable);
+// What the active hooks are, for the cache key and the row ("" when none; always "" outside
+// test builds): a cell computed under a fault is never reused by a run without it.
+std::string active_test_hooks();
 
 }  // namespace dspbench

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
+#include <LinearMath/btScalar.h>
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -14,6 +15,17 @@
 
 namespace dspbench {
 
+namespace {
+// From Bullet's own headers (BT_BULLET_VERSION, e.g. 324 → "3.24"): Debian's FindBullet sets no
+// version variable, and a Bullet upgrade must change the cache key.
+std::string bullet_version() {
+  const int v = btGetVersion();
+  char out[32];
+  std::snprintf(out, sizeof(out), "%d.%02d", v / 100, v % 100);
+  return out;
+}
+}  // namespace
+
 KeyValues build_provenance() {
   return {
       {"dspbench_version", build_info::kVersion},
@@ -22,7 +34,7 @@ KeyValues build_provenance() {
       {"compiler", build_info::kCompiler},
       {"build_type", build_info::kBuildType},
       {"cxx_flags", build_info::kCxxFlags},
-      {"bullet_version", build_info::kBulletVersion},
+      {"bullet_version", bullet_version()},
       {"eigen_version", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
                             std::to_string(EIGEN_MINOR_VERSION)},
       {"eigen_simd", Eigen::SimdInstructionSetsInUse()},

@@ -1,4 +1,6 @@
 include(GoogleTest)
+# The CLI tests inject faults through dspbench_test_hooks (CMakeLists.txt), never through dspbench.
+set(DSPBENCH_TEST_HOOKS ON PARENT_SCOPE)
 # One test executable per source folder; files named *_test.cpp are unit tests,
 # *_paper_test.cpp and *_nightly_test.cpp carry those labels instead.
 set(_lib_core dspbench_core)
@@ -18,9 +20,9 @@ foreach(dir core nn envs data dsp dsp/thresholds baselines benchmark report)
     add_executable(${_exe}_tests ${_unit})
     target_link_libraries(${_exe}_tests PRIVATE dspbench_warnings ${_lib_${dir}} GTest::gtest_main)
     target_compile_definitions(${_exe}_tests PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      DSPBENCH_BINARY="$<TARGET_FILE:dspbench>")
+      DSPBENCH_BINARY="$<TARGET_FILE:dspbench>" DSPBENCH_HOOKS_BINARY="$<TARGET_FILE:dspbench_test_hooks>")
     if(dir STREQUAL "benchmark")
-      add_dependencies(${_exe}_tests dspbench)  # CLI tests run the real executable
+      add_dependencies(${_exe}_tests dspbench dspbench_test_hooks)  # CLI tests run the real executable
     endif()
     gtest_discover_tests(${_exe}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
