@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/rng.hpp"
 #include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
@@ -78,6 +79,9 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   for (const auto& kv : build_provenance()) {
     if (kv.first != "git_commit") all.push_back(kv);
   }
+  // Only in test builds: a cell computed under an injected fault is never a real run's cache.
+  const std::string hooks = active_test_hooks();
+  if (!hooks.empty()) all.emplace_back("test_hooks", hooks);
   return hex_digest(canonical_text(all));
 }
 
@@ -156,6 +160,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   for (const auto& kv : profile.describe()) c.push_back(kv);
   std::string options;
   for (const auto& [k, v] : outcome.options) options += k + "=" + v + ";";
+  if (!active_test_hooks().empty()) options += "test_hooks=" + active_test_hooks() + ";";
   c.emplace_back("method_options", options);
   for (const auto& kv : build_provenance()) c.push_back(kv);
   c.emplace_back("format", kResultFormat);

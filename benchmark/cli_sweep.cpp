@@ -1,11 +1,13 @@
 // dspbench sweep, dspbench report: the grid, its cache, and the tables.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "benchmark/cli.hpp"
 #include "benchmark/grid.hpp"
 #include "benchmark/sweep.hpp"
 #include "core/atomic_file.hpp"
+#include "core/dir_lock.hpp"
 #include "core/error.hpp"
 #include "core/profile.hpp"
 #include "report/page.hpp"
@@ -18,23 +20,36 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
                   bool quiet_missing) {
   int total_missing = 0;
   const bool have_results = file_exists(results + "/results.csv");
-  if (have_results && (only.empty() || only == "needle_reach"))
-    for (const auto& path : write_tables(results, profile.name)) std::printf("table: %s\n", path.c_str());
+  // Everything is computed (every input read and checked) before the first file is written.
+  RenderedFiles tables;
+  if (have_results && (only.empty() || only == "needle_reach")) tables = render_tables(results, profile.name);
+  struct Rendered {
+    const Artefact* artefact;
+    RenderedFiles files;
+    int missing = 0;
+  };
+  std::vector<Rendered> artefacts;
   for (const auto& artefact : grid.artefacts) {
     if (!only.empty() && artefact.name != only) continue;
-    int missing = 0;
-    for (const auto& path : write_artefact(grid, artefact.name, results, profile, missing))
-      std::printf("%s: %s\n", artefact.kind.c_str(), path.c_str());
-    if (missing && !quiet_missing)
-      std::printf("  %s: %d runnable cells have fewer finished seeds than the profile's %zu\n", artefact.name.c_str(),
-                  missing, profile.seeds.size());
-    total_missing += missing;
+    Rendered r{&artefact, {}, 0};
+    r.files = render_artefact(grid, artefact.name, results, profile, r.missing);
+    artefacts.push_back(std::move(r));
+  }
+  const bool page = have_results && only.empty();
+  if (page) report::read_filter_logs(results + "/cells", report::read_results(results + "/results.csv"));
+  for (const auto& path : write_rendered(tables)) std::printf("table: %s\n", path.c_str());
+  for (const auto& r : artefacts) {
+    for (const auto& path : write_rendered(r.files)) std::printf("%s: %s\n", r.artefact->kind.c_str(), path.c_str());
+    if (r.missing && !quiet_missing)
+      std::printf("  %s: %d runnable cells have fewer finished seeds than the profile's %zu\n", r.artefact->name.c_str(),
+                  r.missing, profile.seeds.size());
+    total_missing += r.missing;
   }
   // The whole report (paper tables, figures, claims, HTML page) once everything is aggregated.
-  if (have_results && only.empty()) {
-    const report::ReportFiles page = report::write_report(results, profile.name);
-    for (const auto& note : page.notes) std::printf("report: %s\n", note.c_str());
-    std::printf("report: %s (%d tables, %d figures)\n", page.page.c_str(), page.tables, page.figures);
+  if (page) {
+    const report::ReportFiles files = report::write_report(results, profile.name);
+    for (const auto& note : files.notes) std::printf("report: %s\n", note.c_str());
+    std::printf("report: %s (%d tables, %d figures)\n", files.page.c_str(), files.tables, files.figures);
   }
   return total_missing;
 }
@@ -50,7 +65,7 @@ Subcommand add_sweep(CLI::App& app) {
   struct Args {
     std::string grid = "paper", profile = "quick", results = "results", only, shard = "1/1";
     int jobs = 2;
-    bool dry_run = false, collect = false, quiet = false;
+    bool dry_run = false, collect = false, quiet = false, retry_failed = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("sweep", "Run the cells of a grid (cached, resumable, shardable) and write the tables");
@@ -66,6 +81,8 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_flag("--collect", a->collect,
                 "Compute nothing: merge every finished cell in --results into results.csv and write the artefacts");
   sub->add_flag("--quiet", a->quiet, "No progress lines");
+  sub->add_flag("--retry-failed", a->retry_failed,
+                "Recompute cached cells whose run failed (without it they stay failed and the exit status is 4)");
   return {sub, [a] {
             DSP_DEMAND(a->jobs > 0, "--jobs must be positive, got " << a->jobs);
             const auto [shard_index, shard_count] = parse_shard(a->shard);
@@ -78,27 +95,52 @@ Subcommand add_sweep(CLI::App& app) {
               std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
               return 0;
             }
+            if (a->collect) {
+              DSP_DEMAND(std::filesystem::is_directory(a->results),
+                         "--results '" << a->results << "': no such directory (nothing to collect)");
+            }
             make_directories(a->results);
             demand_writable_directory(a->results);  // now, not after the first cells have run
+            // Two sweeps of the same shard on one directory would compute every cell twice; other
+            // shards (their own lock) and --collect run beside it.
+            std::unique_ptr<DirectoryLock> lock;
+            if (!a->collect)
+              lock = std::make_unique<DirectoryLock>(
+                  a->results, shard_count > 1 ? ".dspbench.lock.shard-" + std::to_string(shard_index) + "-of-" +
+                                                    std::to_string(shard_count)
+                                              : std::string(".dspbench.lock"),
+                  "dspbench sweep --grid " + a->grid + " --profile " + profile.name + " --shard " + a->shard);
             SweepOptions options;
             options.results_dir = a->results;
             options.jobs = a->jobs;
             options.quiet = a->quiet;
             options.collect_only = a->collect;
+            options.retry_failed = a->retry_failed;
             const SweepSummary s = run_sweep(mine, keys_of(all), profile, options);
             std::printf("%d cells: %d cached, %d computed, %d failed, %d skipped", s.total, s.cached, s.computed,
                         s.failed, s.skipped);
+            if (s.cached_failed) std::printf(", %d cached failures", s.cached_failed);
+            if (s.retried) std::printf(", %d failures retried", s.retried);
             if (s.recomputed_corrupt) std::printf(", %d corrupt files recomputed", s.recomputed_corrupt);
+            if (s.stale_temporaries) std::printf(", %d stale temporaries removed", s.stale_temporaries);
             if (a->collect) std::printf(", %d missing", s.missing);
             std::printf("\n");
             if (!s.skips.empty()) {
               std::printf("skipped (not dropped):\n");
               for (const auto& line : s.skips) std::printf("  skipped: %s\n", line.c_str());
             }
-            write_reports(grid, a->results, profile, a->only, false);
-            std::printf("results: %s/results.csv (%d rows)\n", a->results.c_str(), s.results_rows);
+            // An old results.csv (another grid or profile) is never passed off as this one's.
+            DSP_DEMAND(!a->collect || s.results_rows > 0,
+                       "--collect: no finished cell of grid '" << a->grid << "' with profile '" << profile.name << "' in "
+                                                              << a->results << "/cells; nothing written");
+            if (s.results_rows > 0) {
+              write_reports(grid, a->results, profile, a->only, false);
+              std::printf("results: %s/results.csv (%d rows)\n", a->results.c_str(), s.results_rows);
+            } else {
+              std::printf("results: no finished cell yet; %s/results.csv and the reports not written\n", a->results.c_str());
+            }
             for (const auto& f : s.failures) std::printf("  failed: %s\n", f.c_str());
-            if (s.failed) return 4;
+            if (s.failed || s.cached_failed) return 4;
             return a->collect && s.missing ? 3 : 0;
           }};
 }
@@ -118,6 +160,9 @@ Subcommand add_report(CLI::App& app) {
             const Grid grid = load_grid(a->grid);
             if (!a->only.empty()) grid.artefact(a->only);
             const Profile profile = load_profile(a->profile);
+            DSP_DEMAND(std::filesystem::is_directory(a->results), "--results '" << a->results << "': no such directory");
+            DSP_DEMAND(file_exists(a->results + "/results.csv"),
+                       "--results '" << a->results << "' has no results.csv (run dspbench sweep first)");
             const int missing = write_reports(grid, a->results, profile, a->only, false);
             return !a->only.empty() && missing ? 3 : 0;
           }};

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "benchmark/cli.hpp"
+#include "benchmark/output_file.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
@@ -65,7 +66,7 @@ Subcommand add_expert(CLI::App& app) {
     std::string task, perturb, save, noise = "none", profile = "quick";
     int episodes = 100, threads = 1, perturbed = 0;
     uint64_t seed = 1;
-    bool json = false;
+    bool json = false, force = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("expert", "Roll out the scripted expert and print its success rate, or --save its demonstrations to a dataset file");
@@ -83,6 +84,7 @@ Subcommand add_expert(CLI::App& app) {
   sub->add_option("--noise", a->noise, "With --save: gaussian, uniform, poisson, type1, type2 or type3")
       ->capture_default_str();
   sub->add_option("--profile", a->profile, "With --save: profile whose perturb_share is used")->capture_default_str();
+  sub->add_flag("--force", a->force, "With --save: replace the file even when it is not a dspbench dataset");
   return {sub, [a] {
             DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
             const TaskSpec& spec = task_spec(a->task);
@@ -98,7 +100,7 @@ Subcommand add_expert(CLI::App& app) {
                 DSP_DEMAND(known, unknown_name_message("noise", a->noise, noise_names()));
               }
               const Profile profile = load_profile(a->profile);
-              demand_writable_directory(directory_of(a->save));
+              demand_output_path("--save", a->save, "dataset", a->force);
               DemoOptions demo;
               demo.task = spec.name;
               demo.clean_episodes = a->episodes;

@@ -4,6 +4,7 @@
 
 #include "benchmark/cell.hpp"
 #include "benchmark/cli.hpp"
+#include "benchmark/output_file.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
@@ -18,6 +19,7 @@ Subcommand add_train(CLI::App& app) {
     CellConfig cell;
     std::string profile = "quick", out, dataset;
     int threads = 1;
+    bool force = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("train", "Generate data, train one method, evaluate, write one result row");
@@ -38,11 +40,14 @@ Subcommand add_train(CLI::App& app) {
   sub->add_option("--dataset", a->dataset,
                   "Train on the first --clean / --perturbed episodes of this file (written by `dspbench expert "
                   "--save`) instead of generating them; its task, noise and perturb share must match");
+  sub->add_flag("--force", a->force, "Replace --out (and its .filter.csv) even when it is not a dspbench result file");
   return {sub, [a] {
             DSP_DEMAND(a->threads > 0, "--threads must be positive, got " << a->threads);
+            // Before anything else: a bad --out must not cost a training run.
+            demand_output_path("--out", a->out, "results", a->force, {a->dataset});
+            demand_output_path("--out", a->out + ".filter.csv", "filter_log", a->force, {a->dataset});
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
-            demand_writable_directory(directory_of(a->out));  // before the training, not after
             std::unique_ptr<DemoSet> given;
             if (!a->dataset.empty()) {
               const DatasetFile file = read_dataset_file(a->dataset);
@@ -58,10 +63,13 @@ Subcommand add_train(CLI::App& app) {
               given = std::make_unique<DemoSet>(demos_from_file(file, a->cell.clean, a->cell.perturbed, a->dataset));
             }
             const CellRun run = run_cell(a->cell, profile, a->threads, given.get());
-            // The filter log first, the row last: a result file implies its log.
+            // One unit, the row last: a result file implies its log, and a full disk leaves neither.
+            std::vector<std::pair<std::string, std::string>> files;
             if (!run.filter_log.empty())
-              file_format::write_sealed(a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
-            file_format::write_sealed(a->out, "results", to_csv({run.row}));
+              files.emplace_back(a->out + ".filter.csv",
+                                 file_format::seal("filter_log", filter_log_csv(run.filter_log), a->out + ".filter.csv"));
+            files.emplace_back(a->out, file_format::seal("results", to_csv({run.row}), a->out));
+            write_files_atomically(files);
             const std::string status = run.row.get("status") == "ok"
                                            ? std::string("ok")
                                            : run.row.get("status") + ": " + run.row.get("failure") + "; scored 0";

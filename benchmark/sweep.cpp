@@ -15,6 +15,7 @@
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "core/fault.hpp"
 #include "core/file_format.hpp"
 #include "core/parallel.hpp"
 #include "core/rng.hpp"
@@ -116,8 +117,28 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   header = body.substr(0, first);
   row = body.substr(first + 1, second - first - 1);
   if (row.empty()) return false;
-  return column_of(header, row, "config_hash") == key;
+  if (column_of(header, row, "config_hash") != key) return false;
+  // A cell is one unit with its filter log: a row that logged its filter (filter_recall is set)
+  // without a readable, intact log is not finished.
+  if (!column_of(header, row, "filter_recall").empty()) {
+    const std::string log = filter_log_path(path);
+    if (!file_exists(log)) return false;
+    try {
+      file_format::read_sealed(log, "filter_log");
+    } catch (const Error&) {
+      return false;
+    }
+  }
+  return true;
 }
+
+std::string filter_log_path(const std::string& cell_path) {
+  const std::string suffix = ".csv";
+  const bool csv = cell_path.size() >= suffix.size() && cell_path.compare(cell_path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return (csv ? cell_path.substr(0, cell_path.size() - suffix.size()) : cell_path) + ".filter.csv";
+}
+
+static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
 int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys) {
   const std::string cell_dir = results_dir + "/cells";
@@ -144,6 +165,10 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   summary.total = static_cast<int>(cells.size());
   const std::string cell_dir = options.results_dir + "/cells";
   make_directories(cell_dir);
+  // Leftovers of writers killed mid-write (kill -9, a crash); live writers' temporaries stay.
+  for (const std::string& dir : {options.results_dir, cell_dir, options.results_dir + "/artefacts",
+                                 options.results_dir + "/tables"})
+    summary.stale_temporaries += remove_stale_temporaries(dir);
 
   std::vector<int> todo;
   double todo_cost = 0;
@@ -157,12 +182,21 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     const std::string path = cell_dir + "/" + c.key + ".csv";
     std::string header, row;
     if (read_cell_file(path, c.key, header, row)) {
-      ++summary.cached;
-      continue;
-    }
-    if (file_exists(path)) {
+      if (cell_status(header, row) == "ok") {
+        ++summary.cached;
+        continue;
+      }
+      // A cached failure stays a failure (exit 4) until it is rerun on request.
+      if (!options.retry_failed || options.collect_only) {
+        ++summary.cached_failed;
+        summary.failures.push_back(cell_label(c.config) + ": cached failure (rerun with --retry-failed): " +
+                                   column_of(header, row, "failure"));
+        continue;
+      }
+      ++summary.retried;
+    } else if (file_exists(path)) {
       ++summary.recomputed_corrupt;
-      if (!options.quiet) std::fprintf(stderr, "sweep: %s is partial or corrupt; recomputing\n", path.c_str());
+      if (!options.quiet) std::fprintf(stderr, "sweep: %s (or its filter log) is partial, corrupt or missing; recomputing\n", path.c_str());
     }
     if (options.collect_only) {
       ++summary.missing;
@@ -173,9 +207,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   }
   const int runnable = summary.total - summary.skipped;
 
-  // Test hook: cells whose label contains $DSPBENCH_SWEEP_FAIL throw, to exercise keep-going.
-  const char* fail_env = std::getenv("DSPBENCH_SWEEP_FAIL");
-  const std::string fail_match = fail_env ? fail_env : "";
+  // Test hook (core/fault.hpp): cells whose label contains $DSPBENCH_SWEEP_FAIL throw.
+  const std::string fail_match = test_hook("DSPBENCH_SWEEP_FAIL");
 
   std::mutex lock;
   int finished = 0;
@@ -187,7 +220,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     std::string eta = "?";
     if (finished_cost > 0) eta = duration(elapsed / finished_cost * std::max(0.0, todo_cost - finished_cost));
     else if (todo_cost > 0) eta = "~" + duration(todo_cost / std::max(1, options.jobs));
-    std::fprintf(stderr, "[%d/%d] elapsed %s, ETA %s, %s %s\n", summary.cached + finished, runnable,
+    std::fprintf(stderr, "[%d/%d] elapsed %s, ETA %s, %s %s\n", summary.cached + summary.cached_failed + finished, runnable,
                  duration(elapsed).c_str(), eta.c_str(), what, label.c_str());
     std::fflush(stderr);
   };
@@ -208,10 +241,15 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
                  "injected failure (DSPBENCH_SWEEP_FAIL)");
       CellRun run = run_cell(cell.config, profile, cell_threads);
       DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
-      // The filter log first, the row (with its done marker) last: a finished row implies its log.
+      // One unit: both temporaries are written before either is renamed, the row (with its done
+      // marker) last, so a finished row implies its log and a full disk leaves neither.
+      const std::string row_path = cell_dir + "/" + cell.key + ".csv";
+      std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
-        file_format::write_sealed(cell_dir + "/" + cell.key + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
-      write_file_atomically(cell_dir + "/" + cell.key + ".csv", cell_file_text(run.row));
+        files.emplace_back(filter_log_path(row_path),
+                           file_format::seal("filter_log", filter_log_csv(run.filter_log), filter_log_path(row_path)));
+      files.emplace_back(row_path, cell_file_text(run.row));
+      write_files_atomically(files);
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
       failure = e.what();
@@ -223,7 +261,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     else summary.failures.push_back(label + ": " + failure);
     progress(failure.empty() ? "done" : "FAILED", label);
   });
-  summary.failed = static_cast<int>(summary.failures.size());
+  summary.failed = static_cast<int>(summary.failures.size()) - summary.cached_failed;
   std::sort(summary.failures.begin(), summary.failures.end());
   summary.results_rows = write_results_csv(options.results_dir, grid_keys);
   return summary;
@@ -278,6 +316,21 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
 
 std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
                                         const Profile& profile, int& missing) {
+  return write_rendered(render_artefact(grid, name, results_dir, profile, missing));
+}
+
+std::vector<std::string> write_rendered(const RenderedFiles& files) {
+  std::vector<std::string> written;
+  for (const auto& [path, text] : files) {
+    make_directories(directory_of(path));
+    write_file_atomically(path, text);
+    written.push_back(path);
+  }
+  return written;
+}
+
+RenderedFiles render_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
+                              const Profile& profile, int& missing) {
   const Artefact& artefact = grid.artefact(name);
   missing = 0;
   std::vector<report::ResultRecord> results;
@@ -359,12 +412,16 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
         << csv_escape(a.has_paper ? t.paper_key : (aggregate ? "" : t.paper_key)) << "\n";
   }
   const std::string dir = results_dir + "/artefacts";
-  make_directories(dir);
-  std::vector<std::string> written = {dir + "/" + artefact.name + ".csv"};
-  file_format::write_sealed(written.back(), "artefact", out.str());
+  RenderedFiles rendered;
+  rendered.emplace_back(dir + "/" + artefact.name + ".csv",
+                        file_format::seal("artefact", out.str(), dir + "/" + artefact.name + ".csv"));
 
-  // A figure's data: the filter log of every finished DSP cell × seed, long format.
+  // A figure's data: the filter log of every finished DSP cell × seed, long format. A finished
+  // row whose log is gone is an error, not a row silently left out of the figure.
   if (artefact.kind == "figure") {
+    std::set<std::string> logged;
+    for (const auto& r : results)
+      if (r.method == "dsp" && r.status == "ok") logged.insert(r.config_hash);
     std::ostringstream data;
     data << "task,noise,threshold,mode,seed,step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,"
             "precision,kept_fraction,threshold_value\n";
@@ -373,8 +430,13 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
       for (uint64_t seed : profile.seeds) {
         CellConfig c = cell.config;
         c.seed = seed;
-        const std::string path = results_dir + "/cells/" + cell_key(c, profile) + ".filter.csv";
-        if (!file_exists(path)) continue;
+        const std::string key = cell_key(c, profile);
+        const std::string path = results_dir + "/cells/" + key + ".filter.csv";
+        if (!file_exists(path)) {
+          DSP_DEMAND(!logged.count(key), "filter log '" << path << "' of a finished result in " << results_dir
+                                                        << "/results.csv is missing; rerun dspbench sweep to recompute the cell");
+          continue;
+        }
         std::istringstream in(file_format::read_sealed(path, "filter_log"));
         std::string line;
         std::getline(in, line);  // header
@@ -382,13 +444,17 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
           data << c.task << "," << c.noise << "," << c.threshold << "," << c.mode << "," << seed << "," << line << "\n";
       }
     }
-    written.push_back(dir + "/" + artefact.name + ".data.csv");
-    file_format::write_sealed(written.back(), "artefact", data.str());
+    const std::string path = dir + "/" + artefact.name + ".data.csv";
+    rendered.emplace_back(path, file_format::seal("artefact", data.str(), path));
   }
-  return written;
+  return rendered;
 }
 
 std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name) {
+  return write_rendered(render_tables(results_dir, profile_name));
+}
+
+RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name) {
   const auto results = report::read_results(results_dir + "/results.csv");
   const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
   std::map<std::string, report::PaperValue> reported;
@@ -397,16 +463,14 @@ std::vector<std::string> write_tables(const std::string& results_dir, const std:
   else
     std::fprintf(stderr, "dspbench: warning: %s not found; tables show no paper numbers\n", reported_path.c_str());
   const std::string table_dir = results_dir + "/tables";
-  make_directories(table_dir);
-  std::vector<std::string> written;
+  RenderedFiles rendered;
   for (const auto& spec : {report::needle_reach_table()}) {
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
-    file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", report::table_csv(cells));
-    file_format::write_sealed(table_dir + "/" + spec.name + ".tex", "table", report::table_latex(spec, cells, profile_name));
-    written.push_back(table_dir + "/" + spec.name + ".csv");
-    written.push_back(table_dir + "/" + spec.name + ".tex");
+    const std::string csv = table_dir + "/" + spec.name + ".csv", tex = table_dir + "/" + spec.name + ".tex";
+    rendered.emplace_back(csv, file_format::seal("table", report::table_csv(cells), csv));
+    rendered.emplace_back(tex, file_format::seal("table", report::table_latex(spec, cells, profile_name), tex));
   }
-  return written;
+  return rendered;
 }
 
 }  // namespace dspbench

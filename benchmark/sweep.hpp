@@ -16,21 +16,28 @@ struct SweepOptions {
   int jobs = 1;            // cells at once, one core each
   bool quiet = false;      // no progress lines
   bool collect_only = false;  // compute nothing; only merge what is finished into results.csv
+  bool retry_failed = false;  // recompute cached cells whose row has status "failed"
 };
 
 struct SweepSummary {
   int total = 0, skipped = 0, cached = 0, computed = 0, failed = 0, missing = 0;
-  int recomputed_corrupt = 0;           // cell files that were partial or corrupt
-  std::vector<std::string> failures;    // "cell: reason"
+  int recomputed_corrupt = 0;           // cell files that were partial or corrupt (or lost their filter log)
+  int cached_failed = 0;                // cached rows with status "failed", not rerun (no --retry-failed)
+  int retried = 0;                      // cached failed rows rerun (--retry-failed)
+  int stale_temporaries = 0;            // temporaries of dead writers removed
+  std::vector<std::string> failures;    // "cell: reason" (cached failures included)
   std::vector<std::string> skips;       // "cell: reason"
   int results_rows = 0;                 // rows written to results.csv
 };
 
 // A cell file is a dspbench "cell" file (core/file_format.hpp): the header line with the checksum,
-// then the CSV header and one row. Returns false for a missing, partial or corrupt file, or one
-// whose config_hash is not `key` (the sweep recomputes it); throws for a newer format version.
+// then the CSV header and one row. Returns false for a missing, partial or corrupt file, one
+// whose config_hash is not `key`, or one that logged its filter while that log (<key>.filter.csv)
+// is missing or damaged (the sweep recomputes it); throws for a newer format version.
 bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row);
 std::string cell_file_text(const ResultRow& row);
+// results/cells/<key>.csv → results/cells/<key>.filter.csv
+std::string filter_log_path(const std::string& cell_path);
 
 // Runs every runnable cell of `cells` not yet cached, keeps going past failures, then writes
 // results_dir/results.csv: every finished row whose key is in `grid_keys`, sorted by key —
@@ -52,5 +59,13 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
 
 // Writes results_dir/tables/*.{csv,tex} from results_dir/results.csv; returns the files written.
 std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name);
+
+// The same files as (path, sealed text), computed without writing anything: every input is read
+// and checked first, so a damaged input stops a report before any of its files changed.
+using RenderedFiles = std::vector<std::pair<std::string, std::string>>;
+RenderedFiles render_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
+                              const Profile& profile, int& missing);
+RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name);
+std::vector<std::string> write_rendered(const RenderedFiles& files);
 
 }  // namespace dspbench

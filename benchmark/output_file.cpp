@@ -1,0 +1,59 @@
+#include "benchmark/output_file.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+
+namespace dspbench {
+
+namespace {
+// The kind in a dspbench header line ("# dspbench results v1 fnv1a64=..."), or "" when the
+// file does not start with one. Only the first line is read: the file may be large.
+std::string kind_of_existing(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  for (const char* lead : {"# ", "% ", "<!-- "}) {
+    const std::string prefix = std::string(lead) + "dspbench ";
+    if (line.rfind(prefix, 0) != 0) continue;
+    const std::string rest = line.substr(prefix.size());
+    return rest.substr(0, rest.find(' '));
+  }
+  return "";
+}
+}  // namespace
+
+void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
+                        const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  DSP_DEMAND(!path.empty(), flag << " is empty: name the file to write");
+  DSP_DEMAND(path.back() != '/', flag << " '" << path << "' names a directory; name a file in it");
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(path, ec);
+  const std::string dir = directory_of(path);
+  DSP_DEMAND(!fs::is_directory(status), flag << " '" << path << "' is a directory; name a file in it");
+  for (const auto& input : inputs) {
+    std::error_code eq;
+    DSP_DEMAND(input.empty() || !fs::equivalent(path, input, eq),
+               flag << " '" << path << "' is this run's input '" << input << "'; write elsewhere");
+  }
+  if (fs::exists(status)) {
+    DSP_DEMAND(force || !fs::is_symlink(status),
+               flag << " '" << path << "' is a symbolic link; not replaced (--force replaces it)");
+    DSP_DEMAND(force || fs::is_regular_file(status),
+               flag << " '" << path << "' exists and is not a regular file; not replaced (--force replaces it)");
+    if (!force) {
+      const std::string found = kind_of_existing(path);
+      DSP_DEMAND(found == kind, flag << " '" << path << "' exists and is "
+                                     << (found.empty() ? std::string("not a dspbench file")
+                                                       : "a dspbench " + found + " file, not " + kind)
+                                     << "; not replaced (--force replaces it)");
+    }
+  }
+  demand_writable_directory(dir);  // now, not after the work
+  remove_stale_temporaries(dir);
+}
+
+}  // namespace dspbench

@@ -1,0 +1,17 @@
+// The files a command is told to write (--out, --save): checked before any work is done.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace dspbench {
+
+// Throws Error naming `flag` and `path` unless `path` can take a dspbench file of `kind`: it is
+// not empty, not a directory, its directory is writable, it is none of `inputs` (the run's own
+// input files), and, when something is already there, that is a regular file that a dspbench
+// of this kind wrote (its header line says so). `force` allows replacing any other file (never
+// an input). Also removes the temporaries dead writers left in that directory.
+void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
+                        const std::vector<std::string>& inputs = {});
+
+}  // namespace dspbench
