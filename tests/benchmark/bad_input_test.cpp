@@ -27,6 +27,10 @@ namespace {
 using test_support::CommandResult;
 
 CommandResult run(const std::string& args, const std::string& env = "") { return test_support::run_dspbench(args, env); }
+// Fault injection (DSPBENCH_FAULT) exists only in the test build of the executable.
+CommandResult run_hooks(const std::string& args, const std::string& env) {
+  return test_support::run_dspbench(args, env, DSPBENCH_HOOKS_BINARY);
+}
 
 std::string temp_dir(const std::string& name) { return test_support::fresh_temp_dir("dspbench_bad_" + name); }
 
@@ -360,7 +364,7 @@ TEST(Divergence, EveryNonFinitePathFailsItsCellWithTheStepAndCause) {
   for (const auto& f : faults) {
     const std::string out = dir + "/" + f.method + "_" + f.site + ".csv";
     const std::string extra = f.method == "bc" ? "" : " --perturbed 2 --noise gaussian";
-    const CommandResult r = run("train --task NeedleReach --method " + f.method + " --clean 2" + extra + kProfile +
+    const CommandResult r = run_hooks("train --task NeedleReach --method " + f.method + " --clean 2" + extra + kProfile +
                                     " --out " + out,
                                 "DSPBENCH_FAULT=" + f.site);
     EXPECT_EQ(r.exit_code, 3) << f.site << "\n" << r.out;  // 3: the row is written, and it is a failed run
@@ -377,7 +381,7 @@ TEST(Divergence, EveryNonFinitePathFailsItsCellWithTheStepAndCause) {
   }
   // Physics turning non-finite ends that episode as a failure, is logged, and the run goes on.
   const std::string out = dir + "/physics.csv";
-  const CommandResult r = run(kBc + " --out " + out, "DSPBENCH_FAULT=eval.physics@10");
+  const CommandResult r = run_hooks(kBc + " --out " + out, "DSPBENCH_FAULT=eval.physics@10");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("evaluation episode 0: the physics state turned non-finite at step 10; the episode ends as a failure"),
             std::string::npos)
@@ -392,7 +396,7 @@ TEST(Divergence, EveryNonFinitePathFailsItsCellWithTheStepAndCause) {
 TEST(Divergence, ADemonstrationWithNonFinitePhysicsIsCutAndCounted) {
   const std::string dir = temp_dir("demo_physics");
   const std::string args = "train --task NeedleReach --method bc --clean 2 --perturbed 2 --noise gaussian" + kProfile;
-  const CommandResult r = run(args + " --out " + dir + "/cut.csv", "DSPBENCH_FAULT=demo.physics@10");
+  const CommandResult r = run_hooks(args + " --out " + dir + "/cut.csv", "DSPBENCH_FAULT=demo.physics@10");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("NeedleReach perturbed demonstration 0: the physics state turned non-finite at step 10; the "
                        "episode is kept up to that step"),
@@ -413,8 +417,8 @@ TEST(Divergence, ADemonstrationWithNonFinitePhysicsIsCutAndCounted) {
 TEST(Divergence, ASweepKeepsFailedCellsAsZerosAndTheReportSaysSo) {
   const std::string dir = temp_dir("diverge_sweep");
   const std::string tiny = std::string(DSPBENCH_SOURCE_DIR) + "/tests/benchmark/grids/tiny.toml";
-  const CommandResult r = run("sweep --grid " + tiny + " --profile smoke --results " + dir + " --jobs 2",
-                              "DSPBENCH_FAULT=bc.loss@2");
+  const CommandResult r = run_hooks("sweep --grid " + tiny + " --profile smoke --results " + dir + " --jobs 2",
+                                    "DSPBENCH_FAULT=bc.loss@2");
   EXPECT_EQ(r.exit_code, 4) << r.out;  // 4: some cells failed
   EXPECT_NE(r.out.find("diverged (kept as a result scored 0): non-finite loss at training step 2"), std::string::npos)
       << r.out;

@@ -274,7 +274,7 @@ TEST(Sweep, KilledAndResumedAndShardedRunsMatchOneUninterruptedRun) {
 
 TEST(Sweep, KeepsGoingPastAFailedCellAndListsIt) {
   const std::string dir = temp_dir("failing");
-  const std::string cmd = "DSPBENCH_SWEEP_FAIL='method=bc' " + std::string(DSPBENCH_BINARY) + " sweep --grid " + kTiny +
+  const std::string cmd = "DSPBENCH_SWEEP_FAIL='method=bc' " + std::string(DSPBENCH_HOOKS_BINARY) + " sweep --grid " + kTiny +
                           " --profile smoke --jobs 2 --only small --results " + dir + " 2>&1";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   std::string out;

@@ -49,7 +49,7 @@ inline void write_fake_results(const std::string& dir, const std::function<doubl
       r.score = score(r);
       out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
           << r.mode << "," << r.seed << "," << r.score << ",ok,20," << hash_of(r) << ",fake\n";
-      if (r.method == "dsp" && r.perturbed > 0) {
+      if (r.method == "dsp") {  // every finished DSP run logs its filter (clean data too)
         std::ostringstream log;
         log << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
         for (int step = 10; step <= 60; step += 10)
