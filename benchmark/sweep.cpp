@@ -167,7 +167,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   make_directories(cell_dir);
   // Leftovers of writers killed mid-write (kill -9, a crash); live writers' temporaries stay.
   for (const std::string& dir : {options.results_dir, cell_dir, options.results_dir + "/artefacts",
-                                 options.results_dir + "/tables"})
+                                 options.results_dir + "/tables", options.results_dir + "/report",
+                                 options.results_dir + "/report/tables", options.results_dir + "/report/figures"})
     summary.stale_temporaries += remove_stale_temporaries(dir);
 
   std::vector<int> todo;

@@ -274,15 +274,11 @@ TEST(Sweep, KilledAndResumedAndShardedRunsMatchOneUninterruptedRun) {
 
 TEST(Sweep, KeepsGoingPastAFailedCellAndListsIt) {
   const std::string dir = temp_dir("failing");
-  const std::string cmd = "DSPBENCH_SWEEP_FAIL='method=bc' " + std::string(DSPBENCH_HOOKS_BINARY) + " sweep --grid " + kTiny +
-                          " --profile smoke --jobs 2 --only small --results " + dir + " 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buffer{};
-  size_t n;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.append(buffer.data(), n);
-  const int status = ::pclose(pipe);
-  EXPECT_EQ(WEXITSTATUS(status), 4) << out;
+  const CommandResult r = test_support::run_hooks_argv(
+      {"sweep", "--grid", kTiny, "--profile", "smoke", "--jobs", "2", "--only", "small", "--results", dir},
+      {"DSPBENCH_SWEEP_FAIL=method=bc"});
+  const std::string& out = r.out;
+  EXPECT_EQ(r.exit_code, 4) << out;
   EXPECT_NE(out.find("4 cells: 0 cached, 2 computed, 2 failed, 0 skipped"), std::string::npos) << out;
   EXPECT_NE(out.find("failed: task=NeedleReach method=bc clean=3 perturbed=3 noise=gaussian threshold=none mode=none seed=1"),
             std::string::npos)
