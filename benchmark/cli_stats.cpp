@@ -45,11 +45,12 @@ Subcommand add_compare(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
-      "compare", "Compare two results directories cell by cell; exit 1 on a significant regression");
+      "compare", "Compare two results directories per artefact (Holm across artefacts); exit 1 on a regression");
   sub->add_option("--baseline", a->baseline, "Baseline results directory (with results.csv)")->required();
   sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
-  sub->add_option("--margin", a->options.margin,
-                  "Regression when the CI of IQM(candidate) - IQM(baseline) lies entirely below -margin")
+  sub->add_option("--alpha", a->options.alpha, "Run-level false-alarm rate of the artefact gate")->capture_default_str();
+  sub->add_option("--margin", a->options.margin, "Tolerated drop of an artefact's mean success rate")->capture_default_str();
+  sub->add_option("--permutations", a->options.permutations, "Within-cell permutations of the gate's test")
       ->capture_default_str();
   sub->add_option("--reps", a->options.reps, "Bootstrap replicates for the difference CI")->capture_default_str();
   sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
@@ -62,6 +63,8 @@ Subcommand add_compare(CLI::App& app) {
             DSP_DEMAND(a->options.reps > 0, "--reps must be positive, got " << a->options.reps);
             DSP_DEMAND(a->options.confidence > 0 && a->options.confidence < 1,
                        "--confidence must be in (0, 1), got " << a->options.confidence);
+            DSP_DEMAND(a->options.alpha > 0 && a->options.alpha < 1, "--alpha must be in (0, 1), got " << a->options.alpha);
+            DSP_DEMAND(a->options.permutations > 0, "--permutations must be positive, got " << a->options.permutations);
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
             const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
             std::fputs(text.c_str(), stdout);

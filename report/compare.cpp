@@ -40,12 +40,159 @@ std::vector<double> values(const std::map<uint64_t, double>& by_seed) {
   return v;
 }
 
-std::string artefact_of(const Key& k) {
+}  // namespace
+
+std::vector<std::string> artefacts_of(const ResultRecord& r) {
   static const std::vector<TableSpec> tables = [] {
     auto t = paper_tables();
     t.push_back(needle_reach_table());
     return t;
   }();
+  std::vector<std::string> out;
+  for (const auto& t : tables)
+    for (const auto& c : t.cells) {
+      // demo_counts has aggregate cells only: a task's row belongs to an aggregate naming it
+      const bool listed = c.tasks.empty() ? r.task == c.task : std::find(c.tasks.begin(), c.tasks.end(), r.task) != c.tasks.end();
+      if (listed && cell_matches(c, r, r.task)) {
+        out.push_back(t.name);
+        break;
+      }
+    }
+  if (out.empty()) out.push_back("other");
+  return out;
+}
+
+std::vector<double> holm_adjust(const std::vector<double>& p) {
+  std::vector<size_t> order(p.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  std::vector<double> out(p.size());
+  double running = 0;
+  for (size_t rank = 0; rank < order.size(); ++rank) {
+    running = std::max(running, std::min(1.0, static_cast<double>(order.size() - rank) * p[order[rank]]));
+    out[order[rank]] = running;
+  }
+  return out;
+}
+
+std::vector<double> bh_adjust(const std::vector<double>& p) {
+  std::vector<size_t> order(p.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p[a] < p[b]; });
+  std::vector<double> out(p.size());
+  double running = 1.0;
+  for (size_t rank = order.size(); rank-- > 0;) {
+    running = std::min(running, static_cast<double>(order.size()) / static_cast<double>(rank + 1) * p[order[rank]]);
+    out[order[rank]] = std::min(1.0, running);
+  }
+  return out;
+}
+
+namespace {
+struct GateResult {
+  std::vector<ArtefactVerdict> artefacts;
+  std::vector<double> cell_p;  // per input cell; 1 for a cell missing on one side
+};
+
+// One loop of within-cell permutations serves every artefact and every cell: under "same
+// distribution" the runs of a cell are exchangeable between the two sides, so each statistic's
+// permutation p-value is exact, and sharing the draws keeps the cost at one pass per permutation.
+GateResult run_gate(const std::vector<CellRuns>& cells, const CompareOptions& o) {
+  DSP_DEMAND(o.permutations > 0, "compare: permutations must be positive");
+  DSP_DEMAND(o.alpha > 0 && o.alpha < 1, "compare: alpha must be in (0, 1), got " << o.alpha);
+  struct Prepared {
+    std::vector<double> pool;
+    size_t nb = 0, nd = 0;
+    double total = 0, observed = 0;
+  };
+  std::vector<Prepared> prep(cells.size());
+  std::map<std::string, std::vector<size_t>> members;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const auto& c = cells[i];
+    Prepared& p = prep[i];
+    p.nb = c.baseline.size();
+    p.nd = c.candidate.size();
+    if (!p.nb || !p.nd) continue;
+    // A tolerated drop `margin` is tested by shifting the candidate up by it (a shift model).
+    double sb = 0, sd = 0;
+    for (double v : c.baseline) p.pool.push_back(v), sb += v;
+    for (double v : c.candidate) p.pool.push_back(v + o.margin), sd += v + o.margin;
+    p.total = sb + sd;
+    p.observed = sd / p.nd - sb / p.nb;
+    for (const auto& a : c.artefacts) members[a].push_back(i);
+  }
+  std::vector<std::string> names;
+  std::vector<double> observed;
+  for (const auto& [a, idx] : members) {
+    names.push_back(a);
+    double s = 0;
+    for (size_t i : idx) s += prep[i].observed;
+    observed.push_back(s / idx.size());
+  }
+  // Ties count against the candidate (<=), so a p-value is never too small.
+  constexpr double kTie = 1e-12;
+  std::vector<size_t> below_art(names.size(), 0), below_cell(cells.size(), 0);
+  std::vector<double> d(cells.size(), 0.0);
+  Rng rng(derive_seed(o.seed, "compare/permutations"));
+  for (size_t r = 0; r < o.permutations; ++r) {
+    for (size_t i = 0; i < prep.size(); ++i) {
+      Prepared& p = prep[i];
+      if (p.pool.empty()) continue;
+      const size_t n = p.pool.size();
+      double sd = 0;
+      for (size_t k = 0; k < p.nd; ++k) {  // partial Fisher–Yates: a uniform subset of size nd
+        std::swap(p.pool[k], p.pool[k + rng.below(n - k)]);
+        sd += p.pool[k];
+      }
+      d[i] = sd / p.nd - (p.total - sd) / p.nb;
+      below_cell[i] += d[i] <= p.observed + kTie;
+    }
+    size_t a = 0;
+    for (const auto& [name, idx] : members) {
+      double s = 0;
+      for (size_t i : idx) s += d[i];
+      below_art[a] += s / idx.size() <= observed[a] + kTie;
+      ++a;
+    }
+  }
+  GateResult out;
+  const double denom = static_cast<double>(o.permutations) + 1.0;
+  std::vector<double> p;
+  size_t a = 0;
+  for (const auto& [name, idx] : members) {
+    ArtefactVerdict v;
+    v.artefact = name;
+    v.cells = static_cast<int>(idx.size());
+    double sb = 0, sd = 0;
+    for (size_t i : idx) {
+      double b = 0, c = 0;
+      for (double x : cells[i].baseline) b += x;
+      for (double x : cells[i].candidate) c += x;
+      sb += b / cells[i].baseline.size();
+      sd += c / cells[i].candidate.size();
+    }
+    v.baseline_mean = sb / idx.size();
+    v.candidate_mean = sd / idx.size();
+    v.difference = v.candidate_mean - v.baseline_mean;
+    v.p = (1.0 + static_cast<double>(below_art[a])) / denom;
+    p.push_back(v.p);
+    out.artefacts.push_back(v);
+    ++a;
+  }
+  const auto adjusted = holm_adjust(p);
+  for (size_t i = 0; i < out.artefacts.size(); ++i) {
+    out.artefacts[i].p_holm = adjusted[i];
+    out.artefacts[i].regression = adjusted[i] <= o.alpha;
+  }
+  out.cell_p.assign(cells.size(), 1.0);
+  for (size_t i = 0; i < cells.size(); ++i)
+    if (!prep[i].pool.empty()) out.cell_p[i] = (1.0 + static_cast<double>(below_cell[i])) / denom;
+  return out;
+}
+
+const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
+
+ResultRecord record_of(const Key& k) {
   ResultRecord r;
   r.task = k.task;
   r.method = k.method;
@@ -54,25 +201,13 @@ std::string artefact_of(const Key& k) {
   r.mode = k.mode;
   r.clean = k.clean;
   r.perturbed = k.perturbed;
-  for (const auto& t : tables)
-    for (const auto& c : t.cells)
-      if (c.tasks.empty() && cell_matches(c, r, c.task)) return t.name;
-  return "results";
+  return r;
 }
-
-void judge(CellComparison& c, double margin) {
-  if (c.difference.high < -margin) {
-    c.status = "regression";
-    c.regression = true;
-  } else if (c.difference.low > margin) {
-    c.status = "improvement";
-  } else {
-    c.status = "unchanged";
-  }
-}
-
-const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
 }  // namespace
+
+std::vector<ArtefactVerdict> artefact_gate(const std::vector<CellRuns>& cells, const CompareOptions& options) {
+  return run_gate(cells, options).artefacts;
+}
 
 std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json, const std::string& candidate_json,
                                                 double tolerance) {
@@ -126,79 +261,67 @@ Comparison compare_results(const std::string& baseline_dir, const std::string& c
   const Cells cand = group(read_results(candidate_dir + "/results.csv"));
   DSP_DEMAND(!base.empty(), "baseline '" << baseline_dir << "/results.csv' has no result rows");
   Comparison out;
+  out.alpha = options.alpha;
   const Rng root(options.seed);
-  // artefact → cells present on both sides with one common run count (for the aggregate row)
-  std::map<std::string, std::vector<std::pair<std::vector<double>, std::vector<double>>>> per_artefact;
   std::set<Key> keys;
   for (const auto& [k, v] : base) keys.insert(k);
   for (const auto& [k, v] : cand) keys.insert(k);
+  std::vector<CellRuns> runs;
   for (const Key& k : keys) {
     CellComparison c;
-    c.artefact = artefact_of(k);
-    c.cell = k.label();
+    CellRuns cr;
+    cr.cell = c.cell = k.label();
+    cr.artefacts = artefacts_of(record_of(k));
+    c.artefact = cr.artefacts.front();
     const auto b = base.find(k);
     const auto d = cand.find(k);
     if (d == cand.end()) {
       c.baseline_runs = static_cast<int>(b->second.size());
       c.status = "missing in candidate";
-      c.regression = true;  // an artefact lost is a regression
+      c.regression = true;  // a lost cell (and so a lost artefact) is a regression
     } else if (b == base.end()) {
       c.candidate_runs = static_cast<int>(d->second.size());
       c.status = "new in candidate";
     } else {
-      const auto bv = values(b->second), dv = values(d->second);
-      c.baseline_runs = static_cast<int>(bv.size());
-      c.candidate_runs = static_cast<int>(dv.size());
-      const ScoreMatrix bm = ScoreMatrix::from_task_columns({bv}, {k.task});
-      const ScoreMatrix dm = ScoreMatrix::from_task_columns({dv}, {k.task});
+      cr.baseline = values(b->second);
+      cr.candidate = values(d->second);
+      c.baseline_runs = static_cast<int>(cr.baseline.size());
+      c.candidate_runs = static_cast<int>(cr.candidate.size());
+      const ScoreMatrix bm = ScoreMatrix::from_task_columns({cr.baseline}, {k.task});
+      const ScoreMatrix dm = ScoreMatrix::from_task_columns({cr.candidate}, {k.task});
       c.baseline_iqm = iqm(bm);
       c.candidate_iqm = iqm(dm);
       Rng rng = root.child(c.cell);
       Rng diff_rng = rng.child("difference"), poi_rng = rng.child("improvement");
       c.difference = bootstrap_difference_ci(dm, bm, kIqm, diff_rng, options.reps, options.confidence);
       c.improvement = probability_of_improvement_ci(dm, bm, poi_rng, 2000, options.confidence);
-      judge(c, options.margin);
-      per_artefact[c.artefact].push_back({bv, dv});
     }
     out.cells.push_back(c);
+    runs.push_back(std::move(cr));
   }
-  // One aggregate row per artefact: its cells as tasks (runs resampled within each cell).
-  for (const auto& [artefact, pairs] : per_artefact) {
-    if (pairs.size() < 2) continue;
-    bool rectangular = true;
-    for (const auto& p : pairs)
-      rectangular = rectangular && p.first.size() == pairs[0].first.size() && p.second.size() == pairs[0].second.size();
-    CellComparison c;
-    c.artefact = artefact;
-    c.cell = "aggregate";
-    c.tasks = static_cast<int>(pairs.size());
-    if (!rectangular) {
-      c.status = "not aggregated: cells differ in run count";
-      out.cells.push_back(c);
-      continue;
+  const GateResult gate = run_gate(runs, options);
+  out.artefacts = gate.artefacts;
+  // Per-cell p-values, BH-adjusted over the cells both sides have: information, not the decision.
+  std::vector<double> p;
+  std::vector<size_t> where;
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (!runs[i].baseline.empty() && !runs[i].candidate.empty()) {
+      p.push_back(gate.cell_p[i]);
+      where.push_back(i);
     }
-    std::vector<std::vector<double>> bc, dc;
-    for (const auto& p : pairs) {
-      bc.push_back(p.first);
-      dc.push_back(p.second);
-    }
-    const ScoreMatrix bm = ScoreMatrix::from_task_columns(bc), dm = ScoreMatrix::from_task_columns(dc);
-    c.baseline_runs = static_cast<int>(bm.runs());
-    c.candidate_runs = static_cast<int>(dm.runs());
-    c.baseline_iqm = iqm(bm);
-    c.candidate_iqm = iqm(dm);
-    Rng rng = root.child("aggregate/" + artefact);
-    Rng diff_rng = rng.child("difference"), poi_rng = rng.child("improvement");
-    c.difference = bootstrap_difference_ci(dm, bm, kIqm, diff_rng, options.reps, options.confidence);
-    c.improvement = probability_of_improvement_ci(dm, bm, poi_rng, 2000, options.confidence);
-    judge(c, options.margin);
-    out.cells.push_back(c);
+  const auto q = bh_adjust(p);
+  for (size_t j = 0; j < where.size(); ++j) {
+    CellComparison& c = out.cells[where[j]];
+    c.p = p[j];
+    c.q = q[j];
+    c.status = c.q <= options.alpha ? "lower" : c.difference.low > 0 ? "higher" : "unchanged";
   }
   std::string bb = options.baseline_bench, cb = options.candidate_bench;
   if (bb.empty() && file_exists(baseline_dir + "/micro.json")) bb = baseline_dir + "/micro.json";
   if (cb.empty() && file_exists(candidate_dir + "/micro.json")) cb = candidate_dir + "/micro.json";
   if (!bb.empty() && !cb.empty()) out.speed = compare_benchmarks(bb, cb, options.speed_tolerance);
   else out.speed_note = "speed not compared: no Google Benchmark JSON (DIR/micro.json or --baseline-bench/--candidate-bench)";
+  for (const auto& a : out.artefacts) out.regressions += a.regression;
   for (const auto& c : out.cells) out.regressions += c.regression;
   for (const auto& s : out.speed) out.regressions += s.regression;
   return out;
@@ -207,15 +330,28 @@ Comparison compare_results(const std::string& baseline_dir, const std::string& c
 std::string comparison_text(const Comparison& c) {
   std::ostringstream out;
   char line[1024];
+  out << "Artefacts (the decision): mean over the artefact's cells of the change in mean success rate; one-sided "
+         "permutation p for a drop, Holm-adjusted across "
+      << c.artefacts.size() << " artefact(s); regression when p_holm <= " << c.alpha << "\n";
+  for (const auto& a : c.artefacts) {
+    std::snprintf(line, sizeof line, "%-12s %-11s %d cells: mean %.3f -> %.3f, diff %+.3f, p %.4f, p_holm %.4f\n",
+                  a.artefact.c_str(), a.regression ? "regression" : "ok", a.cells, a.baseline_mean, a.candidate_mean,
+                  a.difference, a.p, a.p_holm);
+    out << line;
+  }
+  out << "Cells (information only; a cell missing in the candidate is a regression): IQM change with a bootstrap CI, "
+         "P(improve), one-sided permutation p and Benjamini-Hochberg q over the cells\n";
   for (const auto& x : c.cells) {
-    if (x.status == "missing in candidate" || x.status == "new in candidate" || x.status.rfind("not aggregated", 0) == 0) {
-      std::snprintf(line, sizeof line, "%-12s %-11s %s: %s\n", x.artefact.c_str(), "", x.cell.c_str(), x.status.c_str());
+    if (x.status == "missing in candidate" || x.status == "new in candidate") {
+      std::snprintf(line, sizeof line, "%-12s %-11s %s: %s\n", x.artefact.c_str(), x.regression ? "regression" : "",
+                    x.cell.c_str(), x.status.c_str());
     } else {
       std::snprintf(line, sizeof line,
-                    "%-12s %-11s %s: IQM %.3f -> %.3f (n=%d/%d), diff %+.3f [%+.3f, %+.3f], P(improve) %.2f [%.2f, %.2f]\n",
+                    "%-12s %-11s %s: IQM %.3f -> %.3f (n=%d/%d), diff %+.3f [%+.3f, %+.3f], P(improve) %.2f [%.2f, %.2f], "
+                    "p %.3f q %.3f\n",
                     x.artefact.c_str(), x.status.c_str(), x.cell.c_str(), x.baseline_iqm, x.candidate_iqm,
                     x.baseline_runs, x.candidate_runs, x.difference.point, x.difference.low, x.difference.high,
-                    x.improvement.point, x.improvement.low, x.improvement.high);
+                    x.improvement.point, x.improvement.low, x.improvement.high, x.p, x.q);
     }
     out << line;
   }
@@ -232,6 +368,17 @@ std::string comparison_text(const Comparison& c) {
 std::string comparison_json(const Comparison& c) {
   nlohmann::ordered_json j;
   j["regressions"] = c.regressions;
+  j["alpha"] = c.alpha;
+  j["artefacts"] = nlohmann::ordered_json::array();
+  for (const auto& a : c.artefacts)
+    j["artefacts"].push_back({{"artefact", a.artefact},
+                              {"cells", a.cells},
+                              {"regression", a.regression},
+                              {"baseline_mean", a.baseline_mean},
+                              {"candidate_mean", a.candidate_mean},
+                              {"difference", a.difference},
+                              {"p", a.p},
+                              {"p_holm", a.p_holm}});
   j["cells"] = nlohmann::ordered_json::array();
   for (const auto& x : c.cells)
     j["cells"].push_back({{"artefact", x.artefact},
@@ -240,13 +387,14 @@ std::string comparison_json(const Comparison& c) {
                           {"regression", x.regression},
                           {"baseline_runs", x.baseline_runs},
                           {"candidate_runs", x.candidate_runs},
-                          {"tasks", x.tasks},
                           {"baseline_iqm", x.baseline_iqm},
                           {"candidate_iqm", x.candidate_iqm},
                           {"difference", x.difference.point},
                           {"difference_ci", {x.difference.low, x.difference.high}},
                           {"probability_of_improvement", x.improvement.point},
-                          {"probability_of_improvement_ci", {x.improvement.low, x.improvement.high}}});
+                          {"probability_of_improvement_ci", {x.improvement.low, x.improvement.high}},
+                          {"p", x.p},
+                          {"q", x.q}});
   j["speed"] = nlohmann::ordered_json::array();
   for (const auto& s : c.speed)
     j["speed"].push_back({{"name", s.name}, {"baseline", s.baseline}, {"candidate", s.candidate}, {"unit", s.unit},

@@ -1,34 +1,73 @@
-// Nightly comparison of two results directories (baseline vs candidate): per cell and per
-// artefact (paper table), the change in IQM with a bootstrap CI of the difference and the
-// probability of improvement with its CI; speed from Google Benchmark JSON.
+// Nightly comparison of two results directories (baseline vs candidate).
+//
+// The decision is taken per artefact (paper table), not per cell: the statistic is the mean
+// over the artefact's cells of mean(candidate) − mean(baseline), its one-sided p-value comes from
+// a permutation test that swaps runs between the two sides within each cell (exact under "same
+// distribution", whatever the number of seeds), and Holm's step-down across the artefacts keeps
+// the run-level false-alarm rate at or below `alpha`. tests/report/gate_simulation_test.cpp
+// measures that rate and the power on the quick grid's shape. Per-cell changes (IQM, bootstrap
+// CI of the difference, probability of improvement, permutation p and Benjamini–Hochberg q) are
+// reported as information only. Speed comes from Google Benchmark JSON.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "report/results_table.hpp"
 #include "report/stats.hpp"
 
 namespace dspbench::report {
 
 struct CompareOptions {
-  double margin = 0.0;        // regression: the difference CI lies entirely below −margin
-  std::size_t reps = 20000;   // bootstrap replicates for the difference (PoI uses 2000, rliable's README)
+  double alpha = 0.05;        // run-level false-alarm rate of the artefact gate (Holm across artefacts)
+  double margin = 0.0;        // tolerated drop of an artefact's mean success rate
+  std::size_t permutations = 10000;  // Monte Carlo permutations per comparison (p = (1 + b) / (1 + permutations))
+  std::size_t reps = 20000;   // bootstrap replicates for the per-cell difference CI (PoI uses 2000, rliable's README)
   double confidence = 0.95;
   uint64_t seed = 0;
   double speed_tolerance = 0.25;  // a benchmark slower by more than this fraction is a regression
   std::string baseline_bench, candidate_bench;  // Google Benchmark JSON; empty = DIR/micro.json if present
 };
 
+// The paper tables (report/results_table.hpp) a result row's cell belongs to; "other" when none
+// (e.g. the thresholds figure's non-default thresholds). A cell can belong to several.
+std::vector<std::string> artefacts_of(const ResultRecord& r);
+
+// One cell's scores on both sides, for the gate.
+struct CellRuns {
+  std::string cell;
+  std::vector<std::string> artefacts;
+  std::vector<double> baseline, candidate;
+};
+
+struct ArtefactVerdict {
+  std::string artefact;
+  int cells = 0;                         // cells present on both sides
+  double baseline_mean = 0, candidate_mean = 0;  // means over cells of the per-cell mean
+  double difference = 0;                 // candidate − baseline
+  double p = 1, p_holm = 1;              // one-sided (a drop beyond margin), then Holm-adjusted
+  bool regression = false;               // p_holm <= alpha
+};
+
+// The gate on in-memory scores: one shared set of within-cell permutations, Holm across artefacts.
+// Deterministic for a given options.seed.
+std::vector<ArtefactVerdict> artefact_gate(const std::vector<CellRuns>& cells, const CompareOptions& options);
+
+// Holm's step-down and Benjamini–Hochberg adjustments (same order as the input).
+std::vector<double> holm_adjust(const std::vector<double>& p);
+std::vector<double> bh_adjust(const std::vector<double>& p);
+
 struct CellComparison {
-  std::string artefact;  // paper table name, "results" for a cell no table uses; "<table>" rows aggregate
-  std::string cell;      // task=… method=… clean=… perturbed=… noise=… threshold=… mode=…, or "aggregate"
-  int baseline_runs = 0, candidate_runs = 0, tasks = 1;
+  std::string artefact;  // the first artefact the cell belongs to (see artefacts_of)
+  std::string cell;      // task=… method=… clean=… perturbed=… noise=… threshold=… mode=…
+  int baseline_runs = 0, candidate_runs = 0;
   double baseline_iqm = 0, candidate_iqm = 0;
-  IntervalEstimate difference;  // IQM(candidate) − IQM(baseline)
+  IntervalEstimate difference;   // IQM(candidate) − IQM(baseline)
   IntervalEstimate improvement;  // P(candidate > baseline)
-  std::string status;  // "regression", "improvement", "unchanged", "missing in candidate", "new in candidate"
-  bool regression = false;
+  double p = 1, q = 1;           // one-sided permutation p for a drop; BH q over the cells (information)
+  std::string status;  // "lower", "higher", "unchanged" (information); "missing in candidate"; "new in candidate"
+  bool regression = false;  // only a cell missing in the candidate
 };
 
 struct SpeedComparison {
@@ -40,10 +79,12 @@ struct SpeedComparison {
 };
 
 struct Comparison {
+  std::vector<ArtefactVerdict> artefacts;
   std::vector<CellComparison> cells;
   std::vector<SpeedComparison> speed;
   std::string speed_note;  // why speed was not compared, when it was not
-  int regressions = 0;
+  double alpha = 0.05;
+  int regressions = 0;     // artefacts, lost cells and slow benchmarks
 };
 
 Comparison compare_results(const std::string& baseline_dir, const std::string& candidate_dir,

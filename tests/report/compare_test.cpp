@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -50,14 +51,51 @@ const CellComparison* find(const Comparison& c, const std::string& needle) {
   return nullptr;
 }
 
+const ArtefactVerdict* artefact(const Comparison& c, const std::string& name) {
+  for (const auto& a : c.artefacts)
+    if (a.artefact == name) return &a;
+  return nullptr;
+}
+
+// Drops every score of `method` in every cell belonging to `artefact`.
+void plant_in_artefact(const std::string& dir, const std::string& artefact_name, const std::string& method, double drop) {
+  const std::string path = dir + "/results.csv";
+  std::istringstream in(file_format::read_sealed(path, "results"));
+  std::string line, text;
+  std::getline(in, line);
+  text = line + "\n";
+  for (const auto& r : read_results(path)) {
+    std::getline(in, line);
+    const auto a = artefacts_of(r);
+    if (r.method == method && std::find(a.begin(), a.end(), artefact_name) != a.end()) {
+      std::vector<std::string> f;
+      size_t start = 0;
+      for (size_t p; (p = line.find(',', start)) != std::string::npos; start = p + 1) f.push_back(line.substr(start, p - start));
+      f.push_back(line.substr(start));
+      f[8] = std::to_string(std::max(0.0, std::stod(f[8]) - drop));
+      line.clear();
+      for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
+    }
+    text += line + "\n";
+  }
+  file_format::write_sealed(path, "results", text);
+}
+
 TEST(Compare, UnchangedCopyPasses) {
   const std::string base = testing::fresh_dir("cmp_base");
   testing::write_fake_results(base, testing::plausible);
   const std::string same = copy_results(base, "cmp_same");
   CompareOptions o;
   o.reps = 2000;
+  o.permutations = 2000;
   const Comparison c = compare_results(base, same, o);
   EXPECT_EQ(c.regressions, 0) << comparison_text(c);
+  EXPECT_FALSE(c.artefacts.empty());
+  for (const auto& a : c.artefacts) {
+    EXPECT_FALSE(a.regression) << a.artefact;
+    EXPECT_DOUBLE_EQ(a.difference, 0.0);
+    EXPECT_GT(a.p, 0.3) << a.artefact;  // no change is the middle of the permutation distribution
+  }
   for (const auto& x : c.cells) {
     EXPECT_EQ(x.status, "unchanged") << x.cell;
     EXPECT_DOUBLE_EQ(x.difference.point, 0.0);
@@ -68,42 +106,54 @@ TEST(Compare, UnchangedCopyPasses) {
   EXPECT_FALSE(c.speed_note.empty());
 }
 
-TEST(Compare, PlantedRegressionIsCaught) {
+TEST(Compare, DropAcrossOneArtefactIsCaughtAndNamed) {
   const std::string base = testing::fresh_dir("cmp_base2");
   testing::write_fake_results(base, testing::plausible);
   const std::string worse = copy_results(base, "cmp_worse");
-  plant(worse, "NeedlePick", "dp", "gaussian", 0.25);
+  plant_in_artefact(worse, "demo_counts", "dsp", 0.10);
   CompareOptions o;
   o.reps = 2000;
+  o.permutations = 2000;
   const Comparison c = compare_results(base, worse, o);
-  EXPECT_GE(c.regressions, 1) << comparison_text(c);
-  const CellComparison* hit = find(c, "task=NeedlePick method=dp clean=25 perturbed=25 noise=gaussian");
-  ASSERT_NE(hit, nullptr);
-  EXPECT_TRUE(hit->regression);
-  EXPECT_EQ(hit->status, "regression");
-  EXPECT_LT(hit->difference.high, 0.0);
-  EXPECT_NEAR(hit->difference.point, -0.25, 0.051);
-  EXPECT_LT(hit->improvement.high, 0.5);
-  EXPECT_EQ(hit->artefact, "noise_types");
-  // the untouched cells stay unchanged
-  const CellComparison* other = find(c, "task=NeedleReach method=dp clean=25 perturbed=25 noise=gaussian");
+  const ArtefactVerdict* hit = artefact(c, "demo_counts");
+  ASSERT_NE(hit, nullptr) << comparison_text(c);
+  EXPECT_TRUE(hit->regression) << comparison_text(c);
+  EXPECT_NEAR(hit->difference, -0.05, 1e-9);  // half of its cells are DSP's
+  EXPECT_LE(hit->p_holm, o.alpha);
+  EXPECT_GE(hit->p_holm, hit->p);
+  EXPECT_GE(c.regressions, 1);
+  EXPECT_NE(comparison_text(c).find("demo_counts  regression"), std::string::npos) << comparison_text(c);
+  // an artefact without the drop stays ok
+  const ArtefactVerdict* other = artefact(c, "noise_types");
   ASSERT_NE(other, nullptr);
   EXPECT_FALSE(other->regression);
-  // a margin larger than the drop lets it through
-  o.margin = 0.5;
+  // a tolerated drop larger than the planted one lets it through
+  o.margin = 0.2;
   EXPECT_EQ(compare_results(base, worse, o).regressions, 0);
-  // a lost cell is a regression too
+  // one cell's drop is information: its q is shown, the artefact decides
+  const std::string one = copy_results(base, "cmp_one");
+  plant(one, "NeedlePick", "dp", "gaussian", 0.25);
+  o.margin = 0;
+  const Comparison single = compare_results(base, one, o);
+  const CellComparison* cell = find(single, "task=NeedlePick method=dp clean=25 perturbed=25 noise=gaussian");
+  ASSERT_NE(cell, nullptr);
+  EXPECT_FALSE(cell->regression);
+  EXPECT_NEAR(cell->difference.point, -0.25, 0.051);
+  EXPECT_LT(cell->p, 0.01);  // 5 + 5 runs, all lower: p = 1/252 up to Monte Carlo error
+  EXPECT_GE(cell->q, cell->p);
+  // a lost cell is a regression
   const std::string lost = copy_results(base, "cmp_lost");
   std::istringstream in(file_format::read_sealed(lost + "/results.csv", "results"));
   std::string text, line;
   while (std::getline(in, line))
     if (line.rfind("NeedleReach,bc,10,", 0) != 0) text += line + "\n";
   file_format::write_sealed(lost + "/results.csv", "results", text);
-  o.margin = 0;
   const Comparison l = compare_results(base, lost, o);
   const CellComparison* gone = find(l, "task=NeedleReach method=bc clean=10 ");
   ASSERT_NE(gone, nullptr);
   EXPECT_EQ(gone->status, "missing in candidate");
+  EXPECT_EQ(gone->artefact, "demo_counts");
+  EXPECT_TRUE(gone->regression);
   EXPECT_GE(l.regressions, 1);
 }
 
@@ -163,7 +213,7 @@ TEST(CompareCommand, ExitsNonZeroOnARegressionOnly) {
   testing::write_fake_results(base, testing::plausible);
   const std::string same = copy_results(base, "cmpcli_same");
   const std::string worse = copy_results(base, "cmpcli_worse");
-  plant(worse, "NeedleReach", "dsp", "type1", 0.3);
+  plant_in_artefact(worse, "mixes", "dsp", 0.3);
   std::string out;
   EXPECT_EQ(run_status("compare --baseline " + base + " --candidate " + same + " --reps 1000", out), 0) << out;
   EXPECT_NE(out.find("0 regression(s)"), std::string::npos) << out;
@@ -171,6 +221,12 @@ TEST(CompareCommand, ExitsNonZeroOnARegressionOnly) {
   EXPECT_EQ(run_status("compare --baseline " + base + " --candidate " + worse + " --reps 1000 --json", out), 1) << out;
   const auto j = nlohmann::json::parse(out);
   EXPECT_GE(j["regressions"].get<int>(), 1);
+  bool named = false;
+  for (const auto& a : j["artefacts"]) named = named || (a["artefact"] == "mixes" && a["regression"].get<bool>());
+  EXPECT_TRUE(named) << out;
+  out.clear();
+  EXPECT_EQ(run_status("compare --baseline " + base + " --candidate " + same + " --alpha 1.5", out), 2) << out;
+  EXPECT_NE(out.find("--alpha must be in (0, 1), got 1.5"), std::string::npos) << out;
   out.clear();
   EXPECT_EQ(run_status("compare --baseline /nonexistent --candidate " + same, out), 2);
   EXPECT_NE(out.find("cannot read results '/nonexistent/results.csv': no such file"), std::string::npos) << out;
