@@ -19,6 +19,7 @@
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
+#include "report/profiles.hpp"
 #include "report/stats.hpp"
 
 namespace dspbench::report {
@@ -31,9 +32,6 @@ std::string fmt(double x, int digits = 2) {
   std::snprintf(b, sizeof b, "%.*f", digits, x);
   return b;
 }
-std::string fmt_ci(const IntervalEstimate& e, int digits = 2) {
-  return fmt(e.point, digits) + " [" + fmt(e.low, digits) + ", " + fmt(e.high, digits) + "]";
-}
 std::string html_escape(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -44,7 +42,6 @@ std::string html_escape(const std::string& s) {
   }
   return out;
 }
-bool action_noise(const std::string& n) { return n == "gaussian" || n == "uniform" || n == "poisson"; }
 bool trajectory_noise(const std::string& n) { return n.rfind("type", 0) == 0; }
 
 // Scores of the rows passing `pick`, grouped by stratum (any string) then seed.
@@ -56,60 +53,7 @@ std::map<std::string, BySeed> collect(const std::vector<ResultRecord>& results, 
   return out;
 }
 
-// A rectangular matrix over `strata` using the seeds every stratum has; empty when none.
-ScoreMatrix matrix_of(const std::map<std::string, BySeed>& groups, const std::vector<std::string>& strata) {
-  if (strata.empty()) return {};
-  std::vector<uint64_t> common;
-  for (const auto& [s, v] : groups.at(strata.front())) {
-    bool all = true;
-    for (const auto& k : strata) all = all && groups.at(k).count(s);
-    if (all) common.push_back(s);
-  }
-  if (common.empty()) return {};
-  std::vector<std::vector<double>> cols;
-  for (const auto& k : strata) {
-    std::vector<double> c;
-    for (uint64_t s : common) c.push_back(groups.at(k).at(s));
-    cols.push_back(c);
-  }
-  return ScoreMatrix::from_task_columns(cols, strata);
-}
-
-std::vector<std::string> shared_strata(const std::map<std::string, BySeed>& a, const std::map<std::string, BySeed>& b) {
-  std::vector<std::string> out;
-  for (const auto& [k, v] : a)
-    if (b.count(k)) out.push_back(k);
-  return out;
-}
-
-std::string verdict_from(const IntervalEstimate& diff, double target_low, double target_high) {
-  // Reproduced: the CI lies inside the claimed region; not reproduced: entirely outside.
-  if (diff.low >= target_low && diff.high <= target_high) return "reproduced";
-  if (diff.high < target_low || diff.low > target_high) return "not reproduced";
-  return "inconclusive";
-}
-
 const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
-const Statistic kMean = [](const ScoreMatrix& m) { return mean(m); };
-
-// DSP (threshold per the text, online) against Perturbed at (25,25), on every task × noise
-// stratum present for both; `noise_filter` picks action- or trajectory-level noise.
-template <class NoiseFilter>
-std::pair<ScoreMatrix, ScoreMatrix> dsp_vs_perturbed(const std::vector<ResultRecord>& results, NoiseFilter noise_filter) {
-  auto stratum = [](const ResultRecord& r) { return r.task + "/" + r.noise; };
-  auto dsp = collect(
-      results,
-      [&](const ResultRecord& r) {
-        return r.method == "dsp" && r.clean == 25 && r.perturbed == 25 && noise_filter(r.noise) && r.mode == "online" &&
-               r.threshold == (trajectory_noise(r.noise) ? "strict" : "mean");
-      },
-      stratum);
-  auto dp = collect(
-      results, [&](const ResultRecord& r) { return r.method == "dp" && r.clean == 25 && r.perturbed == 25 && noise_filter(r.noise); },
-      stratum);
-  const auto strata = shared_strata(dsp, dp);
-  return {matrix_of(dsp, strata), matrix_of(dp, strata)};
-}
 }  // namespace
 
 FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<ResultRecord>& results) {
@@ -138,222 +82,6 @@ FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<Resu
     }
     out[r.config_hash] = std::move(log);
   }
-  return out;
-}
-
-std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs, uint64_t seed,
-                                     int reps) {
-  std::vector<ClaimCheck> out;
-  const Rng root(seed);
-  auto missing = [](const std::string& what) { return "no runs: needs " + what; };
-
-  {  // 1. DSP beats Perturbed under action-level noise in aggregate.
-    ClaimCheck c{"DSP beats Perturbed (diffusion policy on the unfiltered mix) under action-level noise, in aggregate",
-                 "inconclusive", ""};
-    auto [x, y] = dsp_vs_perturbed(results, action_noise);
-    if (x.empty() || y.empty()) {
-      c.evidence = missing("dp and dsp (mean, online) at (25,25) with gaussian/uniform/poisson noise on a common task");
-    } else {
-      Rng r1 = root.child("claim1/diff"), r2 = root.child("claim1/poi");
-      const auto diff = bootstrap_difference_ci(x, y, kIqm, r1, reps);
-      const auto poi = probability_of_improvement_ci(x, y, r2, 2000);
-      c.verdict = diff.low > 0 ? "reproduced" : (diff.high < 0 ? "not reproduced" : "inconclusive");
-      c.evidence = "IQM DSP " + fmt(iqm(x)) + " vs Perturbed " + fmt(iqm(y)) + " over " + std::to_string(x.tasks()) +
-                   " task×noise strata, " + std::to_string(x.runs()) + " runs each; IQM difference " + fmt_ci(diff) +
-                   "; P(DSP > Perturbed) " + fmt_ci(poi) + ". Reproduced when the difference CI lies above 0.";
-    }
-    out.push_back(c);
-  }
-  // 2, 3. The +31% (action) and +28% (trajectory) average gains.
-  for (const auto& [label, gain, is_action] : {std::tuple{"action-level", 0.31, true}, {"trajectory-level", 0.28, false}}) {
-    ClaimCheck c{std::string("+") + fmt(gain * 100, 0) + "% average success-rate gain of DSP over Perturbed under " + label +
-                     " perturbations (read as absolute points; the text does not say)",
-                 "inconclusive", ""};
-    auto [x, y] = is_action ? dsp_vs_perturbed(results, action_noise) : dsp_vs_perturbed(results, trajectory_noise);
-    if (x.empty() || y.empty()) {
-      c.evidence = missing(std::string("dp and dsp at (25,25) with ") + (is_action ? "action-level" : "trajectory-level (type1-3)") +
-                           " noise on a common task");
-    } else {
-      Rng r = root.child(std::string("claim-gain/") + label);
-      const auto diff = bootstrap_difference_ci(x, y, kMean, r, reps);
-      // Reproduced when the CI of our mean gain lies within ±0.10 of the claim and covers it.
-      if (diff.low <= gain && gain <= diff.high && diff.low >= gain - 0.10 && diff.high <= gain + 0.10) c.verdict = "reproduced";
-      else if (gain < diff.low || gain > diff.high) c.verdict = "not reproduced";
-      c.evidence = "mean gain " + fmt_ci(diff) + " over " + std::to_string(x.tasks()) + " task×noise strata (" +
-                   std::to_string(x.runs()) + " runs each). Reproduced when the CI covers " + fmt(gain) +
-                   " and is no wider than ±0.10 around it; not reproduced when it excludes it.";
-    }
-    out.push_back(c);
-  }
-  {  // 4. Online beats offline for action-level noise.
-    ClaimCheck c{"Online filtering beats offline filtering under action-level noise", "inconclusive", ""};
-    auto stratum = [](const ResultRecord& r) { return r.task + "/" + r.noise; };
-    auto pick = [](const std::string& mode) {
-      return [mode](const ResultRecord& r) {
-        return r.method == "dsp" && r.mode == mode && r.threshold == "mean" && r.clean == 25 && r.perturbed == 25 &&
-               action_noise(r.noise);
-      };
-    };
-    auto on = collect(results, pick("online"), stratum), off = collect(results, pick("offline"), stratum);
-    const auto strata = shared_strata(on, off);
-    const ScoreMatrix x = matrix_of(on, strata), y = matrix_of(off, strata);
-    if (x.empty() || y.empty()) {
-      c.evidence = missing("dsp online and offline (mean) at (25,25) with action-level noise on a common task");
-    } else {
-      Rng r1 = root.child("claim4/diff"), r2 = root.child("claim4/poi");
-      const auto diff = bootstrap_difference_ci(x, y, kIqm, r1, reps);
-      const auto poi = probability_of_improvement_ci(x, y, r2, 2000);
-      c.verdict = diff.low > 0 ? "reproduced" : (diff.high < 0 ? "not reproduced" : "inconclusive");
-      c.evidence = "IQM online " + fmt(iqm(x)) + " vs offline " + fmt(iqm(y)) + "; difference " + fmt_ci(diff) +
-                   "; P(online > offline) " + fmt_ci(poi) + ".";
-    }
-    out.push_back(c);
-  }
-  {  // 5. DSP saturates by 75-100 clean episodes.
-    ClaimCheck c{"DSP saturates by 75-100 clean episodes", "inconclusive", ""};
-    auto pick = [](int n) {
-      return [n](const ResultRecord& r) { return r.method == "dsp" && r.clean == n && r.perturbed == 0 && r.mode == "online" && r.threshold == "mean"; };
-    };
-    auto task = [](const ResultRecord& r) { return r.task; };
-    auto g10 = collect(results, pick(10), task), g75 = collect(results, pick(75), task), g100 = collect(results, pick(100), task);
-    const auto strata = shared_strata(g75, g100);
-    const ScoreMatrix m75 = matrix_of(g75, strata), m100 = matrix_of(g100, strata);
-    if (m75.empty() || m100.empty()) {
-      c.evidence = missing("dsp with 75 and 100 clean episodes on a common task");
-    } else {
-      Rng r1 = root.child("claim5/100-75");
-      const auto late = bootstrap_difference_ci(m100, m75, kIqm, r1, reps);
-      c.evidence = "IQM(100) − IQM(75) = " + fmt_ci(late);
-      const auto s10 = shared_strata(g10, g75);
-      std::string early_text;
-      bool grew = false;
-      if (!s10.empty()) {
-        Rng r2 = root.child("claim5/75-10");
-        const auto early = bootstrap_difference_ci(matrix_of(g75, s10), matrix_of(g10, s10), kIqm, r2, reps);
-        grew = early.low > 0;
-        c.evidence += "; IQM(75) − IQM(10) = " + fmt_ci(early);
-      } else {
-        c.evidence += "; no 10-episode runs to show growth before saturation";
-      }
-      if (late.low > 0) c.verdict = "not reproduced";  // still rising past 75
-      else if (late.low <= 0 && late.high >= 0 && late.width() <= 0.2 && grew) c.verdict = "reproduced";
-      c.evidence += ". Reproduced when 100 vs 75 is indistinguishable (CI covers 0, width ≤ 0.2) after growth from 10.";
-    }
-    out.push_back(c);
-  }
-  {  // 6. Recall and accuracy rise along stage 2.
-    ClaimCheck c{"The filter's recall and accuracy rise along stage 2", "inconclusive", ""};
-    // Per run: mean over the last third of the log minus mean over the first third.
-    std::map<std::string, BySeed> recall_rise, accuracy_rise;
-    for (const auto& r : results) {
-      const auto it = logs.find(r.config_hash);
-      if (r.method != "dsp" || r.mode != "online" || it == logs.end() || it->second.size() < 3) continue;
-      const auto& log = it->second;
-      const size_t third = log.size() / 3;
-      auto avg = [&](size_t from, size_t to, bool recall) {
-        double s = 0;
-        int n = 0;
-        for (size_t i = from; i < to; ++i) {
-          const double v = recall ? log[i].recall : log[i].accuracy;
-          if (std::isfinite(v)) s += v, ++n;
-        }
-        return n ? s / n : NAN;
-      };
-      const std::string stratum = r.task + "/" + r.noise + "/" + std::to_string(r.clean) + "," + std::to_string(r.perturbed) + "/" + r.threshold;
-      const double dr = avg(log.size() - third, log.size(), true) - avg(0, third, true);
-      const double da = avg(log.size() - third, log.size(), false) - avg(0, third, false);
-      if (std::isfinite(dr)) recall_rise[stratum][r.seed] = dr;
-      if (std::isfinite(da)) accuracy_rise[stratum][r.seed] = da;
-    }
-    std::vector<std::string> rs, as;
-    for (const auto& [k, v] : recall_rise) rs.push_back(k);
-    for (const auto& [k, v] : accuracy_rise) as.push_back(k);
-    const ScoreMatrix mr = matrix_of(recall_rise, rs), ma = matrix_of(accuracy_rise, as);
-    if (mr.empty() || ma.empty()) {
-      c.evidence = missing("online dsp runs with filter logs (DIR/cells/<config_hash>.filter.csv) of at least 3 points");
-    } else {
-      Rng r1 = root.child("claim6/recall"), r2 = root.child("claim6/accuracy");
-      const auto er = bootstrap_ci(mr, kMean, r1, reps), ea = bootstrap_ci(ma, kMean, r2, reps);
-      if (er.low > 0 && ea.low > 0) c.verdict = "reproduced";
-      else if (er.high < 0 || ea.high < 0) c.verdict = "not reproduced";
-      c.evidence = "mean rise (last third − first third of the log) of recall " + fmt_ci(er, 3) + ", of accuracy " +
-                   fmt_ci(ea, 3) + ", over " + std::to_string(mr.tasks()) + " cells × " + std::to_string(mr.runs()) +
-                   " runs. Reproduced when both CIs lie above 0.";
-    }
-    out.push_back(c);
-  }
-  return out;
-}
-
-std::vector<std::string> paper_inconsistencies(const std::map<std::string, PaperValue>& reported) {
-  std::vector<std::string> out;
-  auto get = [&](const std::string& t, const std::string& r, const std::string& c) -> std::string {
-    const auto it = reported.find(reported_key(t, r, c));
-    return it == reported.end() ? "" : it->second.value + (it->second.ci.empty() ? "" : " (±" + it->second.ci + ")");
-  };
-  {
-    const std::string a = get("noise_types", "NeedleReach", "Gaussian/Perturbed"),
-                      b = get("filter_modes", "NeedleReach", "Action/Perturbed"),
-                      c = get("mixes", "NeedleReach", "Action/(25,25)/Perturbed");
-    if (!a.empty() && !b.empty() && !c.empty() && (a.substr(0, 4) != b.substr(0, 4) || a.substr(0, 4) != c.substr(0, 4)))
-      out.push_back("NeedleReach, Gaussian noise at (25,25), Perturbed: noise_types prints " + a + ", filter_modes " + b +
-                    " and mixes " + c + " for what reads as the same setting.");
-  }
-  {
-    const std::string p = get("filter_modes", "GauzeRetrieve", "Action/Perturbed"), f = get("filter_modes", "GauzeRetrieve", "Action/Offline"),
-                      n = get("filter_modes", "GauzeRetrieve", "Action/Online");
-    if (!p.empty() && p == f && f == n)
-      out.push_back("GauzeRetrieve, action-level: Perturbed, offline and online are all " + p +
-                    " in filter_modes, so the table cannot show an online/offline difference there.");
-  }
-  // The headline gains against the paper's own noise_types table.
-  for (const auto& [cols, claim, label] :
-       {std::tuple{std::vector<std::string>{"Gaussian", "Poisson", "Uniform"}, 31, "action-level"},
-        {std::vector<std::string>{"Type1", "Type2", "Type3"}, 28, "trajectory-level"}}) {
-    double sum = 0, rel = 0;
-    int n = 0, nrel = 0;
-    for (const auto& [key, v] : reported) {
-      if (key.rfind("noise_types|", 0) != 0) continue;
-      const auto bar = key.rfind('|');
-      const std::string row = key.substr(12, bar - 12), col = key.substr(bar + 1);
-      for (const auto& cname : cols) {
-        if (col != cname + "/DSP") continue;
-        const auto base = reported.find(reported_key("noise_types", row, cname + "/Perturbed"));
-        if (base == reported.end() || v.value == "--" || base->second.value == "--") continue;
-        const double d = std::stod(v.value), p = std::stod(base->second.value);
-        sum += d - p;
-        ++n;
-        if (p > 0) rel += (d - p) / p, ++nrel;
-      }
-    }
-    if (n)
-      out.push_back(std::string("The text claims a ") + std::to_string(claim) + "% gain under " + label +
-                    " perturbations; the paper's noise_types table gives a mean absolute gain of " + fmt(100 * sum / n, 1) +
-                    " points over " + std::to_string(n) + " cells" +
-                    (nrel ? " and a mean relative gain of " + fmt(100 * rel / nrel, 0) + "%" : std::string()) +
-                    " (the text does not say how its figure was computed).");
-  }
-  // ... and against the Aggregate rows of mixes.
-  for (const std::string level : {"Action", "Trajectory"}) {
-    double sum = 0;
-    int n = 0;
-    std::string parts;
-    for (const std::string mix : {"(15,15)", "(25,25)", "(15,35)"}) {
-      const auto d = reported.find(reported_key("mixes", "Aggregate", level + "/" + mix + "/DSP"));
-      const auto p = reported.find(reported_key("mixes", "Aggregate", level + "/" + mix + "/Perturbed"));
-      if (d == reported.end() || p == reported.end() || d->second.value == "--" || p->second.value == "--") continue;
-      const double g = std::stod(d->second.value) - std::stod(p->second.value);
-      sum += g;
-      ++n;
-      parts += (parts.empty() ? "" : ", ") + mix + " " + (g >= 0 ? "+" : "") + fmt(g);
-    }
-    if (n)
-      out.push_back("mixes, Aggregate row, " + level + "-level: DSP − Perturbed is " + parts + " (mean " + fmt(100 * sum / n, 1) +
-                    " points), against the text's " + (level == "Action" ? "31%" : "28%") + ".");
-  }
-  out.push_back("The text uses μ̂ for action-level and μ̂−σ̂ for trajectory-level runs; the tables do not say which "
-                "threshold each cell used (the suite follows the text).");
-  out.push_back("filter_modes and mixes do not name the trajectory-level perturbation type; the suite uses Type 1.");
   return out;
 }
 
@@ -576,7 +304,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
               [](const ResultRecord& r) { return r.task; });
           std::vector<std::string> strata;
           for (const auto& [k, v] : groups) strata.push_back(k);
-          const ScoreMatrix m = matrix_of(groups, strata);
+          const ScoreMatrix m = matrix_over(groups, strata);
           if (m.empty()) {
             dat << " NaN NaN NaN";
             continue;
@@ -601,48 +329,51 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
                              "BC and DSP trained on clean demonstrations only; IQM over runs × tasks with stratified-bootstrap 95% CIs."});
       }
     }
-    // (4) performance profiles: each method's runs over every cell it has.
+    // (4) performance profiles, one per paper table, every method over the same strata.
     {
       std::vector<double> taus;
       for (int i = 0; i <= 20; ++i) taus.push_back(i / 20.0);
-      std::ostringstream dat;
-      std::string plot;
-      int block = 0;
-      for (const auto& [method, label] : {std::pair{"bc", "BC"}, {"dp", "Perturbed"}, {"dsp", "DSP"}}) {
-        std::vector<double> v;
-        for (const auto& r : results)
-          if (r.method == method) v.push_back(r.success_rate);
-        if (v.empty()) continue;
-        Rng rng = root.child(std::string("profile/") + method);
-        const auto prof = performance_profile(ScoreMatrix::from_task_columns({v}), taus, rng, 2000);
-        dat << "# " << label << " (" << v.size() << " runs)\n";
-        for (const auto& p : prof) dat << p.tau << " " << p.fraction.point << " " << p.fraction.low << " " << p.fraction.high << "\n";
-        dat << "\n\n";
-        plot += std::string(plot.empty() ? "plot " : ", ") + "'profiles.dat' index " + std::to_string(block) +
-                " using 1:3:4 with filledcurves fs transparent solid 0.2 notitle lc " + std::to_string(block + 1) +
-                ", '' index " + std::to_string(block) + " using 1:2 with lines lw 2 lc " + std::to_string(block + 1) + " title '" +
-                label + " (" + std::to_string(v.size()) + " runs)'";
-        ++block;
-      }
-      if (block) {
-        file_format::write_sealed(fig_dir + "/profiles.dat", "report", dat.str());
-        const std::string body = "set title 'Performance profiles (all runs of each method)'\nset xlabel 'success rate {/Symbol t}'\n"
+      for (const auto& a : artefact_profiles(results, taus, options.seed)) {
+        const std::string name = "profiles_" + a.artefact;
+        if (!a.gap.empty()) {
+          figure_gaps.push_back(name + ": " + a.gap);
+          continue;
+        }
+        std::ostringstream dat;
+        std::string plot;
+        for (size_t b = 0; b < a.series.size(); ++b) {
+          const auto& s = a.series[b];
+          dat << "# " << s.label << " (" << s.runs << " runs x " << a.strata.size() << " strata)\n";
+          for (const auto& p : s.points) dat << p.tau << " " << p.fraction.point << " " << p.fraction.low << " " << p.fraction.high << "\n";
+          dat << "\n\n";
+          const std::string idx = std::to_string(b), lc = std::to_string(b + 1);
+          plot += std::string(plot.empty() ? "plot " : ", ") + "'" + name + ".dat' index " + idx +
+                  " using 1:3:4 with filledcurves fs transparent solid 0.2 notitle lc " + lc + ", '' index " + idx +
+                  " using 1:2 with lines lw 2 lc " + lc + " title '" + s.label + " (" + std::to_string(s.runs) + " runs)'";
+        }
+        file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
+        const std::string body = "set title '" + gp_quote(a.artefact) + ": performance profiles over " + std::to_string(a.strata.size()) +
+                                 " shared strata'\nset xlabel 'success rate {/Symbol t}'\n"
                                  "set ylabel 'fraction of runs with score > {/Symbol t}'\nset yrange [0:1.05]\nset key top right\nset grid\n" +
                                  plot + "\n";
-        if (run_gnuplot(options.gnuplot, fig_dir, "profiles", body, rep.files, rep.notes))
-          figures.push_back({"profiles", "Performance profiles",
-                             "rliable score distributions: fraction of runs with success rate > τ, with stratified-bootstrap 95% bands (2000 replicates)."});
+        if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
+          figures.push_back({name, a.artefact + ": performance profiles",
+                             "rliable score distributions over the same " + std::to_string(a.strata.size()) +
+                                 " task × setting strata of the " + a.artefact +
+                                 " table for every method shown: fraction of runs with success rate > τ, with "
+                                 "stratified-bootstrap 95% bands (runs resampled within each stratum, 2000 replicates)."});
       }
     }
   }
   rep.figures = static_cast<int>(figures.size());
 
   // ---- claims
-  const auto claims = check_claims(results, logs, options.seed, options.reps);
+  const auto claims = check_claims(results, logs, options.seed, options.reps, reported);
   const auto inconsistencies = paper_inconsistencies(reported);
   std::ostringstream md;
-  md << "# Claim check\n\n| claim | verdict | evidence |\n| --- | --- | --- |\n";
-  for (const auto& c : claims) md << "| " << c.claim << " | " << c.verdict << " | " << c.evidence << " |\n";
+  md << "# Claim check\n\n| claim | data | test and decision rule | verdict | evidence |\n| --- | --- | --- | --- | --- |\n";
+  for (const auto& c : claims)
+    md << "| " << c.claim << " | " << c.data << " | " << c.test << " | " << c.verdict << " | " << c.evidence << " |\n";
   md << "\n# The paper's internal inconsistencies\n\n";
   for (const auto& s : inconsistencies) md << "- " << s << "\n";
   file_format::write_sealed(out_dir + "/claims.md", "report", md.str());
@@ -714,11 +445,13 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     << html_escape(profile) << "</code>, " << context.seeds.size()
     << " seed(s)); a verdict is only as strong as the profile behind it (the smoke profile's numbers say nothing about the "
        "paper). Also in <a href=\"claims.md\">claims.md</a>.</p>\n";
-  h << "<table class=\"claims\"><thead><tr><th>claim</th><th>verdict</th><th>evidence (ours)</th></tr></thead><tbody>\n";
+  h << "<table class=\"claims\"><thead><tr><th>claim</th><th>data</th><th>test and decision rule</th><th>verdict</th>"
+       "<th>evidence (ours)</th></tr></thead><tbody>\n";
   for (const auto& c : claims) {
     const std::string cls = c.verdict == "reproduced" ? "reproduced" : c.verdict == "not reproduced" ? "not" : "inconclusive";
-    h << "<tr><td class=\"l\">" << html_escape(c.claim) << "</td><td class=\"" << cls << "\">" << c.verdict << "</td><td class=\"l\">"
-      << html_escape(c.evidence) << "</td></tr>\n";
+    h << "<tr><td class=\"l\">" << html_escape(c.claim) << "</td><td class=\"l\">" << html_escape(c.data)
+      << "</td><td class=\"l\">" << html_escape(c.test) << "</td><td class=\"" << cls << "\">" << html_escape(c.verdict)
+      << "</td><td class=\"l\">" << html_escape(c.evidence) << "</td></tr>\n";
   }
   h << "</tbody></table>\n<h2 id=\"inconsistencies\">The paper's internal inconsistencies</h2>\n<ul>\n";
   for (const auto& s : inconsistencies) h << "<li>" << html_escape(s) << "</li>\n";

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "report/claims.hpp"
 #include "report/results_table.hpp"
 
 namespace dspbench::report {
@@ -28,25 +29,7 @@ struct ReportFiles {
 ReportFiles write_report(const std::string& results_dir, const std::string& profile_name,
                          const ReportOptions& options = {});
 
-// ---- Claims ------------------------------------------------------------------------------
-
-struct ClaimCheck {
-  std::string claim;    // the paper's wording, shortened
-  std::string verdict;  // "reproduced", "not reproduced", "inconclusive"
-  std::string evidence; // our numbers with their CIs (or what is missing)
-};
-
-// A filter log row (DIR/cells/<config_hash>.filter.csv).
-struct FilterPoint {
-  double step = 0, recall = 0, accuracy = 0;
-};
-// config_hash → log; rows without a log are absent.
-using FilterLogs = std::map<std::string, std::vector<FilterPoint>>;
+// config_hash → filter log of every DSP row that has one (FilterLogs: report/claims.hpp).
 FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<ResultRecord>& results);
-
-std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs,
-                                     uint64_t seed, int reps);
-// The paper's internal inconsistencies, computed from reported.csv.
-std::vector<std::string> paper_inconsistencies(const std::map<std::string, PaperValue>& reported);
 
 }  // namespace dspbench::report

@@ -9,7 +9,9 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "core/atomic_file.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
 
@@ -40,7 +42,8 @@ inline std::string hash_of(const FakeRow& r) {
 // A grid resembling a sweep: BC/DSP on clean data (10..100), DP/DSP at (25,25) under Gaussian
 // and Type 1 noise, offline DSP, six thresholds; `score` gives each run's success rate.
 inline void write_fake_results(const std::string& dir, const std::function<double(const FakeRow&)>& score,
-                               int seeds = 5) {
+                               int seeds = 5,
+                               const std::vector<std::string>& tasks = {"NeedleReach", "NeedlePick"}) {
   std::ostringstream out;  // sealed below, as the harness writes it (core/file_format.hpp)
   out << kResultsHeader;
   auto emit = [&](FakeRow r) {
@@ -58,7 +61,7 @@ inline void write_fake_results(const std::string& dir, const std::function<doubl
       }
     }
   };
-  for (const std::string task : {"NeedleReach", "NeedlePick"}) {
+  for (const std::string& task : tasks) {
     for (int n : {10, 25, 50, 75, 100}) {
       emit({task, "bc", "none", "none", "none", n, 0});
       emit({task, "dsp", "none", "mean", "online", n, 0});
@@ -80,6 +83,52 @@ inline double plausible(const FakeRow& r) {
   double base = r.method == "bc" ? 0.2 + 0.005 * r.clean : r.method == "dp" ? 0.3 : 0.5 + 0.004 * std::min(r.clean, 75);
   if (r.method == "dsp" && r.mode == "offline") base -= 0.1;
   return std::clamp(base + rng.uniform(-0.05, 0.05), 0.0, 1.0);
+}
+
+// The six PSM and Bi-PSM tasks of the paper's tables 2-5.
+inline const std::vector<std::string> kManipulationTasks = {"NeedleReach", "GauzeRetrieve", "NeedlePick",
+                                                            "PegTransfer", "NeedleRegrasp", "BiPegTransfer"};
+
+// reported.csv as the suite reads it until it has its own copy (tests read it from ../shared/paper).
+inline std::string reported_csv_path() { return std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv"; }
+
+// A results directory made of the paper's own noise_types table: for every printed cell, `seeds`
+// runs placed symmetrically around the printed value (offsets −1 … +1 times its printed ±, shrunk
+// where the range would leave [0, 1]), so every cell's mean is exactly the paper's number.
+// Returns the number of cells written.
+inline int write_paper_noise_types(const std::string& dir, const std::string& reported_csv, int seeds = 5) {
+  std::istringstream in(read_file(reported_csv));
+  std::ostringstream out;
+  out << kResultsHeader;
+  std::string line;
+  std::getline(in, line);  // table,row,column,value,ci
+  int cells = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (f.size() < 4 || f[0] != "noise_types" || f[3] == "--") continue;
+    const std::string& column = f[2];  // e.g. Gaussian/DSP
+    const auto slash = column.find('/');
+    std::string noise = column.substr(0, slash);
+    std::transform(noise.begin(), noise.end(), noise.begin(), [](unsigned char c) { return std::tolower(c); });
+    const bool dsp = column.substr(slash + 1) == "DSP";
+    FakeRow r{f[1], dsp ? "dsp" : "dp", noise, dsp ? (noise.rfind("type", 0) == 0 ? "strict" : "mean") : "none",
+              dsp ? "online" : "none", 25, 25};
+    const double value = std::stod(f[3]);
+    const double ci = f.size() > 4 && !f[4].empty() ? std::stod(f[4]) : 0.0;
+    const double spread = std::min({ci, value, 1.0 - value});
+    for (int s = 1; s <= seeds; ++s) {
+      r.seed = s;
+      const double offset = seeds > 1 ? -1.0 + 2.0 * (s - 1) / (seeds - 1) : 0.0;
+      r.score = value + offset * spread;
+      out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
+          << r.mode << "," << r.seed << "," << r.score << ",ok,50," << hash_of(r) << ",paper-table\n";
+    }
+    ++cells;
+  }
+  file_format::write_sealed(dir + "/results.csv", "results", out.str());
+  return cells;
 }
 
 }  // namespace dspbench::report::testing

@@ -37,8 +37,9 @@ TEST(ReportPage, WritesTablesClaimsAndPage) {
   EXPECT_NE(html.find("id=\"provenance\""), std::string::npos);
   EXPECT_NE(html.find("noise_types prints 0.96"), std::string::npos);
   if (have_gnuplot()) {
-    EXPECT_EQ(r.figures, 6);  // filter × 2 tasks, thresholds × 2, demo counts, profiles
-    for (const std::string f : {"filter_NeedlePick", "thresholds_NeedlePick", "demo_counts", "profiles"}) {
+    EXPECT_EQ(r.figures, 10);  // filter × 2 tasks, thresholds × 2, demo counts, a profile per paper table
+    for (const std::string f : {"filter_NeedlePick", "thresholds_NeedlePick", "demo_counts", "profiles_noise_types",
+                                "profiles_filter_modes", "profiles_baselines"}) {
       EXPECT_TRUE(file_exists(std::filesystem::path(r.page).parent_path().string() + "/figures/" + f + ".png")) << f;
       EXPECT_TRUE(file_exists(std::filesystem::path(r.page).parent_path().string() + "/figures/" + f + ".pdf")) << f;
       EXPECT_NE(html.find("src=\"figures/" + f + ".png\""), std::string::npos) << f;
@@ -56,34 +57,17 @@ TEST(ReportPage, MissingGnuplotSkipsFiguresWithAMessage) {
   EXPECT_NE(read_file(r.page).find("gnuplot was not found"), std::string::npos);
 }
 
-TEST(ReportClaims, VerdictsFollowTheRuns) {
-  const std::string dir = testing::fresh_dir("claims");
-  testing::write_fake_results(dir, testing::plausible, 5);
-  const auto results = read_results(dir + "/results.csv");
-  const auto logs = read_filter_logs(dir + "/cells", results);
-  EXPECT_FALSE(logs.empty());
-  const auto claims = check_claims(results, logs, 1, 1000);
-  ASSERT_EQ(claims.size(), 6u);
-  EXPECT_EQ(claims[0].verdict, "reproduced") << claims[0].evidence;      // DSP ≈ 0.6 vs Perturbed ≈ 0.3
-  EXPECT_EQ(claims[3].verdict, "reproduced") << claims[3].evidence;      // online beats offline by 0.1
-  EXPECT_EQ(claims[4].verdict, "reproduced") << claims[4].evidence;      // dsp flat past 75 in the fake set
-  EXPECT_EQ(claims[5].verdict, "reproduced") << claims[5].evidence;      // the fake logs rise
-  // Perturbed better than DSP → not reproduced
-  const std::string worse = testing::fresh_dir("claims_worse");
-  testing::write_fake_results(worse, [](const testing::FakeRow& r) { return r.method == "dp" ? 0.9 : 0.1; }, 5);
-  const auto w = check_claims(read_results(worse + "/results.csv"), {}, 1, 1000);
-  EXPECT_EQ(w[0].verdict, "not reproduced") << w[0].evidence;
-  EXPECT_EQ(w[5].verdict, "inconclusive");  // no logs given
-  EXPECT_NE(w[5].evidence.find("no runs"), std::string::npos);
-}
-
-TEST(ReportClaims, PaperInconsistenciesComeFromReportedCsv) {
-  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
-  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
-  const auto list = paper_inconsistencies(read_reported(path));
-  ASSERT_GE(list.size(), 3u);
-  EXPECT_NE(list[0].find("noise_types prints 0.96"), std::string::npos) << list[0];
-  EXPECT_NE(list[1].find("GauzeRetrieve"), std::string::npos) << list[1];
+TEST(ReportPage, ProfilesDrawEveryMethodOverTheSameStrata) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot is not installed";
+  const ReportFiles r = make_report("page_profiles");
+  const std::string fig = std::filesystem::path(r.page).parent_path().string() + "/figures/";
+  // filter_modes: Perturbed, DSP offline, DSP online, each over NeedleReach/NeedlePick × Gaussian/Type 1.
+  const std::string dat = read_file(fig + "profiles_filter_modes.dat");
+  EXPECT_NE(dat.find("# Perturbed (5 runs x 4 strata)"), std::string::npos) << dat;
+  EXPECT_NE(dat.find("# DSP offline (5 runs x 4 strata)"), std::string::npos) << dat;
+  EXPECT_NE(dat.find("# DSP (5 runs x 4 strata)"), std::string::npos) << dat;
+  // baselines: BC and DSP over the two tasks' 100-clean cells only
+  EXPECT_NE(read_file(fig + "profiles_baselines.dat").find("# BC (5 runs x 2 strata)"), std::string::npos);
 }
 
 // Opens the page in headless Chromium and reads back what the page's own check found.
