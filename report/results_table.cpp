@@ -59,6 +59,7 @@ std::string strip_latex(std::string s) {
     if (c != '{' && c != '}' && c != '$') out += c;
   return out;
 }
+bool partial(const AggregatedCell& a) { return a.tasks_expected > 1 && a.n_tasks < a.tasks_expected; }
 template <class T>
 void push_unique(std::vector<T>& v, const T& x) {
   if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
@@ -283,8 +284,14 @@ std::string caption_protocol(const TableContext& c) {
   for (size_t i = 0; i < c.seeds.size(); ++i) out << (i ? ", " : "") << c.seeds[i];
   out << "; " << (c.eval_episodes ? std::to_string(c.eval_episodes) : std::string("unknown"))
       << " evaluation episodes per run. Ours: IQM over runs (and tasks, for aggregates) with a 95\\% stratified-bootstrap "
-         "percentile interval in brackets (rliable; no $\\pm$ is computed). The paper's value and its printed $\\pm$ "
-         "(the paper does not say what it is) in parentheses, then $\\Delta$ = ours $-$ paper. -- = no runs. "
+         "percentile interval in brackets (rliable; no $\\pm$ is computed); a task's interval rests on its "
+      << c.seeds.size() << " seed" << (c.seeds.size() == 1 ? "" : "s")
+      << (c.seeds.size() <= 3 && !c.seeds.empty()
+              ? ", and with 3 or fewer seeds it is the range [min, max] of the runs (each end holds at least 1/27 of "
+                "the replicates), which covers the true value about 75\\% of the time for symmetric noise, not 95\\%"
+              : std::string())
+      << ". The paper's value and its printed $\\pm$ (the paper does not say what it is) in parentheses, then "
+         "$\\Delta$ = ours $-$ paper, left out for an aggregate over k of n tasks (marked k/n). -- = no runs. "
          "A failed (diverged) run counts as a score of 0; it is never dropped.";
   return out.str();
 }
@@ -332,8 +339,11 @@ std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>
         if (a->tasks_expected > 1 && a->n_tasks < a->tasks_expected)
           out << "{\\scriptsize$^{" << a->n_tasks << "/" << a->tasks_expected << "}$}";
       }
-      out << " {\\scriptsize(paper " << (a->has_paper ? two_digits(a->paper) : std::string("--")) << ")}";
-      if (a->has_paper && a->runs) out << "{\\scriptsize$\\,\\Delta$" << signed_two(a->iqm - a->paper) << "}";
+      out << " {\\scriptsize(paper " << (a->has_paper ? two_digits(a->paper) : std::string("--"));
+      if (a->has_paper && !a->paper_ci.empty() && a->paper_ci != "--") out << "$\\pm$" << latex_escape(a->paper_ci);
+      out << ")}";
+      // An aggregate over k < n tasks is not the paper's aggregate: no difference is printed.
+      if (a->has_paper && a->runs && !partial(*a)) out << "{\\scriptsize$\\,\\Delta$" << signed_two(a->iqm - a->paper) << "}";
     }
     out << " \\\\\n";
   }
@@ -369,7 +379,8 @@ std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>&
         }
         out << "<br><small class=\"paper\">paper " << (a->has_paper ? two_digits(a->paper) : std::string("--"));
         if (a->has_paper && !a->paper_ci.empty() && a->paper_ci != "--") out << " ±" << html_escape(a->paper_ci);
-        if (a->has_paper && a->runs) out << "; Δ " << signed_two(a->iqm - a->paper);
+        if (a->has_paper && a->runs && !partial(*a)) out << "; Δ " << signed_two(a->iqm - a->paper);
+        if (a->has_paper && a->runs && partial(*a)) out << "; no Δ (" << a->n_tasks << " of " << a->tasks_expected << " tasks)";
         out << "</small>";
         if (!a->cell.paper_note.empty()) out << "<br><small class=\"note\">" << html_escape(a->cell.paper_note) << "</small>";
       }

@@ -87,7 +87,18 @@ TEST(PaperTables, AggregatesEmptyCellsBoldAndCaption) {
   std::map<std::string, PaperValue> reported = {{reported_key("baselines", "NeedleReach", "BC"), {"0.50", "0.10"}}};
   const auto withp = aggregate_table(tables[0], results, reported, 1, 500);
   const std::string lp = table_latex(tables[0], withp, ctx);
-  EXPECT_NE(lp.find("(paper 0.50)}{\\scriptsize$\\,\\Delta$"), std::string::npos) << lp;
+  EXPECT_NE(lp.find("(paper 0.50$\\pm$0.10)}{\\scriptsize$\\,\\Delta$"), std::string::npos) << lp;
+  // an aggregate over 2 of its 6 tasks is marked and gets no difference
+  reported[reported_key("demo_counts", "BC", "10epi")] = {"0.40", "0.05"};
+  const auto partial = aggregate_table(tables[3], results, reported, 1, 500);
+  const std::string pl = table_latex(tables[3], partial, ctx);
+  EXPECT_NE(pl.find("$^{2/6}$} {\\scriptsize(paper 0.40$\\pm$0.05)} &"), std::string::npos) << pl;
+  EXPECT_EQ(pl.find("\\Delta$+"), std::string::npos) << pl;
+  EXPECT_EQ(pl.find("\\Delta$-"), std::string::npos) << pl;
+  EXPECT_NE(table_html(tables[3], partial, ctx).find("paper 0.40 ±0.05; no Δ (2 of 6 tasks)"), std::string::npos);
+  // the caption says what a 3-seed interval is
+  EXPECT_NE(latex.find("rests on its 3 seeds, and with 3 or fewer seeds it is the range [min, max] of the runs"),
+            std::string::npos) << latex;
 }
 
 TEST(PaperTables, NeedleReachTableIsKept) {

@@ -49,7 +49,7 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   const std::string latex = table_latex(needle_reach_table(), cells, "test");
   EXPECT_NE(latex.find("\\toprule"), std::string::npos);
   EXPECT_NE(latex.find("\\textbf{0.90}"), std::string::npos) << latex;
-  EXPECT_NE(latex.find("(paper 1.00)"), std::string::npos);
+  EXPECT_NE(latex.find("(paper 1.00$\\pm$0.01)"), std::string::npos) << latex;  // the paper's ± is printed
   EXPECT_NE(latex.find("1 failed run counted as 0 here."), std::string::npos) << latex;
   EXPECT_NE(table_csv(cells).find(",n_failed\n"), std::string::npos);
   const std::string table = table_csv(cells);
