@@ -53,7 +53,10 @@ struct Coverage {
   int tasks_complete = 0, tasks_expected = 0, strata_expected = 0;
   bool complete() const { return tasks_complete == tasks_expected; }
   std::string incomplete_verdict() const {
-    return "inconclusive: " + std::to_string(tasks_complete) + " of " + std::to_string(tasks_expected) + " tasks run";
+    std::string v = "inconclusive: " + std::to_string(tasks_complete) + " of " + std::to_string(tasks_expected) + " tasks run";
+    if (strata_expected != tasks_expected)  // a task counts once all its cells ran
+      v += " (" + std::to_string(strata.size()) + " of " + std::to_string(strata_expected) + " cells)";
+    return v;
   }
   std::string shortfall() const {
     return "has runs for " + std::to_string(strata.size()) + " of the " + std::to_string(strata_expected) +
@@ -468,93 +471,6 @@ std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, c
     }
     out.push_back(c);
   }
-  return out;
-}
-
-}  // namespace dspbench::report
-
-namespace dspbench::report {
-
-std::vector<std::string> paper_inconsistencies(const std::map<std::string, PaperValue>& reported) {
-  std::vector<std::string> out;
-  auto get = [&](const std::string& t, const std::string& r, const std::string& c) -> std::string {
-    const auto it = reported.find(reported_key(t, r, c));
-    return it == reported.end() ? "" : it->second.value + (it->second.ci.empty() ? "" : " (±" + it->second.ci + ")");
-  };
-  auto number = [&](const std::string& t, const std::string& r, const std::string& c, double& v) {
-    const auto it = reported.find(reported_key(t, r, c));
-    if (it == reported.end() || it->second.value == "--" || it->second.value.empty()) return false;
-    v = std::stod(it->second.value);
-    return true;
-  };
-  {
-    const std::string a = get("noise_types", "NeedleReach", "Gaussian/Perturbed"),
-                      b = get("filter_modes", "NeedleReach", "Action/Perturbed"),
-                      c = get("mixes", "NeedleReach", "Action/(25,25)/Perturbed");
-    if (!a.empty() && !b.empty() && !c.empty() && (a.substr(0, 4) != b.substr(0, 4) || a.substr(0, 4) != c.substr(0, 4)))
-      out.push_back("NeedleReach, Gaussian noise at (25,25), Perturbed: noise_types prints " + a + ", filter_modes " + b +
-                    " and mixes " + c + " for what reads as the same setting.");
-  }
-  {
-    const std::string p = get("filter_modes", "GauzeRetrieve", "Action/Perturbed"), f = get("filter_modes", "GauzeRetrieve", "Action/Offline"),
-                      n = get("filter_modes", "GauzeRetrieve", "Action/Online");
-    if (!p.empty() && p == f && f == n)
-      out.push_back("GauzeRetrieve, action-level: Perturbed, offline and online are all " + p +
-                    " in filter_modes, so the table cannot show an online/offline difference there.");
-  }
-  // The headline gains, recomputed from the paper's own noise_types table both ways: pooled over
-  // cells, and per task then averaged.
-  for (const auto& [cols, claim, label] :
-       {std::tuple{std::vector<std::string>{"Gaussian", "Poisson", "Uniform"}, 31, "action-level"},
-        {std::vector<std::string>{"Type1", "Type2", "Type3"}, 28, "trajectory-level"}}) {
-    double sd = 0, sp = 0, per_task = 0;
-    int cells = 0, tasks = 0;
-    for (const auto& task : manipulation_tasks()) {
-      double td = 0, tp = 0;
-      for (const auto& col : cols) {
-        double d, p;
-        if (!number("noise_types", task, col + "/DSP", d) || !number("noise_types", task, col + "/Perturbed", p)) continue;
-        td += d, tp += p, ++cells;
-      }
-      if (tp > 0) per_task += td / tp - 1, ++tasks;
-      sd += td, sp += tp;
-    }
-    if (!cells || !tasks || sp <= 0) continue;
-    const double pooled = sd / sp - 1, averaged = per_task / tasks;
-    const bool pooled_fits = std::lround(100 * pooled) == claim, averaged_fits = std::lround(100 * averaged) == claim;
-    out.push_back(std::string("The text's +") + std::to_string(claim) + " % (" + label + ") is a relative gain of the paper's " +
-                  "noise_types table: mean(DSP) / mean(Perturbed) − 1 pooled over its " + std::to_string(cells) +
-                  " cells gives " + pct(pooled) + ", the per-task ratio of means averaged over " + std::to_string(tasks) +
-                  " tasks " + pct(averaged) + "; " +
-                  (pooled_fits && !averaged_fits   ? "the text's figure is the pooled one."
-                   : averaged_fits && !pooled_fits ? "the text's figure is the per-task average."
-                                                   : "the text does not say which.") +
-                  " The two headline figures use different aggregations, and the text names neither; the claim check "
-                  "uses the one that gives each figure.");
-  }
-  {
-    double d, x;
-    if (number("baselines", "BiPegTransfer", "DSP", d) && number("baselines", "BiPegTransfer", "DEX", x) && x > 0)
-      out.push_back("The text's +355 % on BiPegTransfer is DSP " + fmt(d) + " / DEX " + fmt(x) + " − 1 = " + pct(d / x - 1) +
-                    " in the baselines table (a relative gain, truncated rather than rounded).");
-  }
-  // ... and the Aggregate rows of mixes, read the same relative way.
-  for (const std::string level : {"Action", "Trajectory"}) {
-    std::string parts;
-    for (const std::string mix : {"(15,15)", "(25,25)", "(15,35)"}) {
-      double d, p;
-      if (!number("mixes", "Aggregate", level + "/" + mix + "/DSP", d) || !number("mixes", "Aggregate", level + "/" + mix + "/Perturbed", p) || p <= 0)
-        continue;
-      parts += (parts.empty() ? "" : ", ") + mix + " " + pct(d / p - 1);
-    }
-    if (!parts.empty())
-      out.push_back("mixes, Aggregate row, " + level + "-level (" + (level == "Action" ? "Gaussian" : "trajectory") +
-                    " only): DSP / Perturbed − 1 is " + parts + ", against the text's " + (level == "Action" ? "+31 %" : "+28 %") +
-                    " over all " + (level == "Action" ? "action" : "trajectory") + "-level noises.");
-  }
-  out.push_back("The text uses μ̂ for action-level and μ̂−σ̂ for trajectory-level runs; the tables do not say which "
-                "threshold each cell used (the suite follows the text).");
-  out.push_back("filter_modes and mixes do not name the trajectory-level perturbation type; the suite uses Type 1.");
   return out;
 }
 

@@ -63,7 +63,7 @@ TEST(ReportClaims, OneTaskIsInconclusiveNotAVerdict) {
   testing::write_fake_results(dir, testing::plausible, 3, {"NeedleReach"});
   const auto claims = check_claims(read_results(dir + "/results.csv"), {}, 1, 500);
   const ClaimCheck& action = find_claim(claims, "+31 %");
-  EXPECT_EQ(action.verdict, "inconclusive: 0 of 6 tasks run") << action.evidence;  // Gaussian only, no Poisson/Uniform
+  EXPECT_EQ(action.verdict, "inconclusive: 0 of 6 tasks run (1 of 18 cells)") << action.evidence;  // no Poisson/Uniform
   EXPECT_NE(action.evidence.find("has runs for 1 of the 18 cells it needs"), std::string::npos) << action.evidence;
   EXPECT_EQ(find_claim(claims, "outperforms the baselines").verdict, "inconclusive: 1 of 6 tasks run");
   EXPECT_EQ(find_claim(claims, "Online filtering").verdict, "inconclusive: 1 of 6 tasks run");
