@@ -5,14 +5,18 @@
 #
 # Steps: configure + build (Release) → `ctest -L unit` → `dspbench sweep --profile nightly` into
 # $DSPBENCH_NIGHTLY_ROOT/<date>/ → dspbench_micro JSON beside it → `dspbench page` → `dspbench
-# compare` against the last stored baseline ($DSPBENCH_NIGHTLY_ROOT/baseline.txt names it). A run
-# without a regression becomes the new baseline; a regression fails the script (exit non-zero),
-# and the comparison, report page and speed JSON are uploaded to the dashboard either way.
+# compare` against the stored baseline ($DSPBENCH_NIGHTLY_ROOT/baseline.txt names it). The gate
+# decides per artefact with Holm across artefacts (run-level false-alarm rate <= 5 %, README). The
+# baseline is an anchor: the first run sets it and it moves only when asked for
+# (DSPBENCH_NIGHTLY_PROMOTE=1 on a run without regression), because a rolling baseline would turn
+# every drop the gate misses into the new normal and let small drops add up unseen. A regression
+# fails the script (exit non-zero); the comparison, report page and speed JSON are uploaded either way.
 #
 # Environment: DSPBENCH_NIGHTLY_BUILD (default <source>/build-nightly), DSPBENCH_NIGHTLY_ROOT
 # (default <source>/results/nightly-runs), DSPBENCH_NIGHTLY_PROFILE (default nightly),
 # DSPBENCH_NIGHTLY_JOBS (default 2), DSPBENCH_NIGHTLY_ONLY (one artefact of the grid; default:
-# all), DSPBENCH_SUBMIT, DSPBENCH_SITE, DSPBENCH_CDASH_URL.
+# all), DSPBENCH_NIGHTLY_PROMOTE (make this run the baseline if it passes), DSPBENCH_SUBMIT,
+# DSPBENCH_SITE, DSPBENCH_CDASH_URL.
 #
 # A dry rehearsal of the whole chain in minutes (the existing build, one small artefact):
 #   DSPBENCH_NIGHTLY_BUILD=build DSPBENCH_NIGHTLY_PROFILE=smoke DSPBENCH_NIGHTLY_ONLY=needle_reach \
@@ -32,6 +36,7 @@ env_or(_root DSPBENCH_NIGHTLY_ROOT "${CTEST_SOURCE_DIRECTORY}/results/nightly-ru
 env_or(_profile DSPBENCH_NIGHTLY_PROFILE "nightly")
 env_or(_jobs DSPBENCH_NIGHTLY_JOBS "2")
 env_or(_only DSPBENCH_NIGHTLY_ONLY "")
+env_or(_promote DSPBENCH_NIGHTLY_PROMOTE "")
 set(_only_args "")
 if(_only)
   set(_only_args --only ${_only})
@@ -110,9 +115,11 @@ else()
   if(EXISTS "${_run}/micro.json")
     list(APPEND _uploads "${_run}/micro.json")
   endif()
-  if(NOT _failed)
+  if(NOT _failed AND (_promote OR NOT EXISTS "${_root}/baseline.txt"))
     file(WRITE "${_root}/baseline.txt" "${_run}\n")
     message(STATUS "nightly: ${_run} is the new baseline")
+  elseif(NOT _failed)
+    message(STATUS "nightly: no regression; the baseline stays ${_baseline} (DSPBENCH_NIGHTLY_PROMOTE=1 moves it)")
   endif()
   set(_existing "")
   foreach(f IN LISTS _uploads)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Nightly dashboard run: see scripts/nightly.cmake for the steps and the environment it reads.
-#   scripts/nightly.sh            build, unit tests, nightly sweep, report page, compare with the last baseline
+#   scripts/nightly.sh            build, unit tests, nightly sweep, report page, compare with the baseline
 #   scripts/nightly.sh --submit   ... and submit to the CDash server of CTestConfig.cmake
 set -euo pipefail
 cd "$(dirname "$0")/.."
