@@ -57,11 +57,12 @@ Subcommand add_compare(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
-      "compare", "Compare two results directories cell by cell; exit 1 on a significant regression");
+      "compare", "Compare two results directories per artefact (Holm across artefacts); exit 1 on a regression");
   sub->add_option("--baseline", a->baseline, "Baseline results directory (with results.csv)")->required();
   sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
-  add_number(sub, "--margin", a->options.margin,
-             "Regression when the CI of IQM(candidate) - IQM(baseline) lies entirely below -margin", 0.0, 1.0);
+  add_number(sub, "--alpha", a->options.alpha, "Run-level false-alarm rate of the artefact gate", 0.0, 1.0);
+  add_number(sub, "--margin", a->options.margin, "Tolerated drop of an artefact's mean success rate", 0.0, 1.0);
+  add_number(sub, "--permutations", a->options.permutations, "Within-cell permutations of the gate's test", std::size_t{1}, std::size_t{1000000});
   add_number(sub, "--reps", a->options.reps, "Bootstrap replicates for the difference CI", std::size_t{1}, kMaxReps);
   add_number(sub, "--seed", a->options.seed, "Seed of the bootstrap draws");
   add_number(sub, "--confidence", a->options.confidence, "Two-sided interval size", 0.0, 1.0);
@@ -72,6 +73,8 @@ Subcommand add_compare(CLI::App& app) {
   return {sub, [a] {
             DSP_DEMAND(a->options.confidence > 0 && a->options.confidence < 1,
                        "--confidence must be in (0, 1), got " << a->options.confidence);
+            DSP_DEMAND(a->options.alpha > 0 && a->options.alpha < 1, "--alpha must be in (0, 1), got " << a->options.alpha);
+            DSP_DEMAND(a->options.permutations > 0, "--permutations must be positive, got " << a->options.permutations);
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
             const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
             std::fputs(text.c_str(), stdout);
