@@ -3,6 +3,8 @@
 #include <cctype>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/provenance.hpp"
@@ -74,6 +76,63 @@ Header parse_header(const std::string& text, const std::string& path) {
   h.body_offset = eol + 1;
   return h;
 }
+
+// The record a sidecar holds; throws naming the sidecar when it is missing or malformed.
+struct Record {
+  std::string kind;
+  int version = 0;
+  std::string digest;
+  size_t bytes = 0;
+};
+Record read_sidecar(const std::string& path, const std::string& kind) {
+  const std::string side = sidecar_path(path);
+  DSP_DEMAND(file_exists(side), "'" << path << "' has no dspbench sidecar '" << side << "' and no header line"
+                                    << (kind.empty() ? "" : " (expected a dspbench " + kind + " file)")
+                                    << ": not written by dspbench, or its sidecar is lost");
+  const nlohmann::json j = nlohmann::json::parse(read_file(side), nullptr, /*allow_exceptions=*/false);
+  DSP_DEMAND(j.is_object(), "'" << side << "' (the sidecar of '" << path << "') is not a JSON object");
+  auto field = [&](const char* name, bool (nlohmann::json::*is)() const noexcept) -> const nlohmann::json& {
+    DSP_DEMAND(j.contains(name) && (j.at(name).*is)(),
+               "'" << side << "' (the sidecar of '" << path << "') has no valid '" << name << "'");
+    return j.at(name);
+  };
+  DSP_DEMAND(field("format", &nlohmann::json::is_string).get<std::string>() == "dspbench",
+             "'" << side << "' (the sidecar of '" << path << "') is not a dspbench sidecar");
+  Record r;
+  r.kind = field("kind", &nlohmann::json::is_string).get<std::string>();
+  const auto& version = field("version", &nlohmann::json::is_number_integer);
+  DSP_DEMAND(version.get<long long>() >= 0 && version.get<long long>() < 1000000,
+             "'" << side << "' (the sidecar of '" << path << "'): format version " << version.dump() << " does not exist");
+  r.version = version.get<int>();
+  r.digest = field("fnv1a64", &nlohmann::json::is_string).get<std::string>();
+  DSP_DEMAND(r.digest.size() == 16 && r.digest.find_first_not_of("0123456789abcdef") == std::string::npos,
+             "'" << side << "' (the sidecar of '" << path << "'): malformed checksum '" << r.digest << "'");
+  r.bytes = field("bytes", &nlohmann::json::is_number_unsigned).get<size_t>();
+  return r;
+}
+
+// The checks common to both records.
+void check_kind_and_version(const std::string& path, const std::string& found, int version, const std::string& kind) {
+  const int known = current_version(found);
+  DSP_DEMAND(known > 0, "'" << path << "' is of unknown kind '" << found << "' (known: " << known_kinds() << ")");
+  DSP_DEMAND(kind.empty() || found == kind, "'" << path << "' is a dspbench " << found << " file, expected " << kind);
+  DSP_DEMAND(version <= known, "'" << path << "' is " << found << " format v" << version
+                                   << ", written by a newer dspbench; this build reads up to v" << known);
+  DSP_DEMAND(version >= 1, "'" << path << "': format version v" << version << " does not exist");
+}
+
+std::string check_sidecar(const std::string& text, const std::string& path, const std::string& kind, int* version) {
+  const Record r = read_sidecar(path, kind);
+  check_kind_and_version(path, r.kind, r.version, kind);
+  DSP_DEMAND(text.size() == r.bytes, "'" << path << "' is truncated or changed: it has " << text.size()
+                                         << " bytes, its sidecar '" << sidecar_path(path) << "' records " << r.bytes
+                                         << " (an interrupted write? rerun what wrote it)");
+  DSP_DEMAND(hex_digest(text) == r.digest, "'" << path << "' is corrupt or changed: checksum " << hex_digest(text)
+                                               << " does not match its sidecar's " << r.digest << " ('"
+                                               << sidecar_path(path) << "')");
+  if (version) *version = r.version;
+  return text;
+}
 }  // namespace
 
 int current_version(const std::string& kind) {
@@ -89,8 +148,25 @@ std::string seal(const std::string& kind, const std::string& body, const std::st
          "\n" + body;
 }
 
+bool uses_sidecar(const std::string& path) { return ends_with(path, ".csv"); }
+
+std::string sidecar_path(const std::string& path) { return path + ".meta.json"; }
+
+std::string sidecar_text(const std::string& kind, const std::string& body) {
+  const int version = current_version(kind);
+  DSP_DEMAND(version > 0, "internal: unknown file kind '" << kind << "'");
+  const nlohmann::json j = {{"format", "dspbench"}, {"kind", kind},           {"version", version},
+                            {"bytes", body.size()}, {"fnv1a64", hex_digest(body)}};
+  return j.dump(2) + "\n";
+}
+
 void write_sealed(const std::string& path, const std::string& kind, const std::string& body) {
-  write_file_atomically(path, seal(kind, body, path));
+  if (!uses_sidecar(path)) {
+    write_file_atomically(path, seal(kind, body, path));
+    return;
+  }
+  write_file_atomically(sidecar_path(path), sidecar_text(kind, body));
+  write_file_atomically(path, body);
 }
 
 bool looks_sealed(const std::string& text) {
@@ -105,16 +181,12 @@ bool looks_sealed(const std::string& text) {
 
 std::string unseal(const std::string& text, const std::string& path, const std::string& kind, int* version) {
   DSP_DEMAND(!text.empty(), "'" << path << "' is empty" << (kind.empty() ? "" : " (expected a dspbench " + kind + " file)"));
+  if (!looks_sealed(text) && uses_sidecar(path)) return check_sidecar(text, path, kind, version);
   DSP_DEMAND(looks_sealed(text), "'" << path << "' has no dspbench header line"
                                      << (kind.empty() ? "" : " (expected '# dspbench " + kind + " v1 ...')")
                                      << ": not written by dspbench, or its beginning is lost");
   const Header h = parse_header(text, path);
-  const int known = current_version(h.kind);
-  DSP_DEMAND(known > 0, "'" << path << "' is of unknown kind '" << h.kind << "' (known: " << known_kinds() << ")");
-  DSP_DEMAND(kind.empty() || h.kind == kind, "'" << path << "' is a dspbench " << h.kind << " file, expected " << kind);
-  DSP_DEMAND(h.version <= known, "'" << path << "' is " << h.kind << " format v" << h.version
-                                     << ", written by a newer dspbench; this build reads up to v" << known);
-  DSP_DEMAND(h.version >= 1, "'" << path << "': format version v" << h.version << " does not exist");
+  check_kind_and_version(path, h.kind, h.version, kind);
   std::string body = text.substr(h.body_offset);
   DSP_DEMAND(hex_digest(body) == h.digest, "'" << path << "' is truncated or corrupt: checksum "
                                                << hex_digest(body) << " of its " << body.size()
@@ -127,6 +199,33 @@ std::string read_sealed(const std::string& path, const std::string& kind, int* v
   return unseal(read_file(path), path, kind, version);
 }
 
+Contents read_checked(const std::string& path, const std::string& kind) {
+  const std::string text = read_file(path);
+  Contents c;
+  c.header_lines = looks_sealed(text) ? 1 : 0;
+  c.body = unseal(text, path, kind, &c.version);
+  return c;
+}
+
+bool is_newer_format(const std::string& text, const std::string& path, const std::string& kind) {
+  int version = 0;
+  std::string found;
+  try {
+    if (looks_sealed(text)) {
+      const Header h = parse_header(text, path);
+      found = h.kind;
+      version = h.version;
+    } else if (uses_sidecar(path) && file_exists(sidecar_path(path))) {
+      const Record r = read_sidecar(path, kind);
+      found = r.kind;
+      version = r.version;
+    }
+  } catch (const Error&) {
+    return false;  // damaged, not newer
+  }
+  return found == kind && version > current_version(kind);
+}
+
 std::string unseal_input(const std::string& text, const std::string& path, int* header_lines) {
   DSP_DEMAND(text.find_first_not_of(" \t\r\n") != std::string::npos, "'" << path << "' is empty");
   if (looks_sealed(text)) {
@@ -134,6 +233,8 @@ std::string unseal_input(const std::string& text, const std::string& path, int* 
     return unseal(text, path, "");
   }
   if (header_lines) *header_lines = 0;
+  // A CSV the suite wrote (e.g. results.csv given to `stats --scores`) is checked by its sidecar.
+  if (uses_sidecar(path) && file_exists(sidecar_path(path))) return check_sidecar(text, path, "", nullptr);
   return text;
 }
 

@@ -239,19 +239,28 @@ TEST(BadInput, CorruptOrNewerResultFilesAreNamed) {
   const std::string dir = temp_dir("corrupt");
   ASSERT_EQ(run(kBc + " --out " + dir + "/results.csv").exit_code, 0);
   const std::string good = read_file(dir + "/results.csv");
+  const std::string side = dir + "/results.csv.meta.json";
+  const std::string good_side = read_file(side);
   struct Damage {
-    std::string text, message;
+    std::string text, sidecar, message;  // sidecar "": none
   };
-  std::string newer = good;
-  newer.replace(newer.find(" v1 "), 4, " v2 ");
+  std::string newer = good_side, flipped = good;
+  newer.replace(newer.find("\"version\": 1"), 12, "\"version\": 2");
+  flipped[flipped.size() - 3] = flipped[flipped.size() - 3] == '0' ? '1' : '0';
+  std::string older_newer = file_format::seal("results", good, dir + "/results.csv");
+  older_newer.replace(older_newer.find(" v1 "), 4, " v2 ");
   const std::vector<Damage> damages = {
-      {good.substr(0, good.size() - 20), "is truncated or corrupt"},
-      {good.substr(good.find('\n') + 1), "has no dspbench header line"},
-      {"", "is empty"},
-      {newer, "results format v2, written by a newer dspbench; this build reads up to v1"},
+      {good.substr(0, good.size() - 20), good_side, "is truncated or changed"},
+      {flipped, good_side, "is corrupt or changed"},
+      {good, "", "has no dspbench sidecar"},
+      {"", good_side, "is empty"},
+      {good, newer, "results format v2, written by a newer dspbench; this build reads up to v1"},
+      {older_newer, "", "results format v2, written by a newer dspbench"},  // sealed in line, as before sidecars
   };
   for (const auto& d : damages) {
     write_file_atomically(dir + "/results.csv", d.text);
+    if (d.sidecar.empty()) std::filesystem::remove(side);
+    else write_file_atomically(side, d.sidecar);
     for (const std::string& args : {"page --results " + dir, "compare --baseline " + dir + " --candidate " + dir}) {
       const CommandResult r = run(args);
       EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out;

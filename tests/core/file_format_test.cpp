@@ -1,4 +1,5 @@
-// The header line every written file carries, and the checks on reading it back.
+// What every written file says about itself (a header line, or a sidecar for a CSV), and the
+// checks on reading it back.
 #include "core/file_format.hpp"
 
 #include <gtest/gtest.h>
@@ -31,7 +32,7 @@ TEST(FileFormat, HeaderStyleFollowsTheExtension) {
 }
 
 TEST(FileFormat, RoundTripAndEveryDamageIsNamed) {
-  const std::string path = temp_path("r.csv");
+  const std::string path = temp_path("r.dat");  // a format with comments: the record is line 1
   const std::string body = "task,score\nNeedleReach,0.5\n";
   file_format::write_sealed(path, "results", body);
   int version = 0;
@@ -69,6 +70,70 @@ TEST(FileFormat, RoundTripAndEveryDamageIsNamed) {
             std::string::npos);
 }
 
+TEST(FileFormat, CsvIsPlainWithItsRecordInASidecar) {
+  const std::string path = temp_path("plain.csv");
+  const std::string side = path + ".meta.json";
+  const std::string body = "task,score\nNeedleReach,0.5\n";
+  std::filesystem::remove(side);
+  file_format::write_sealed(path, "results", body);
+  EXPECT_EQ(read_file(path), body);  // byte for byte: line 1 is the CSV header
+  EXPECT_EQ(file_format::sidecar_path(path), side);
+  const std::string sidecar = read_file(side);
+  EXPECT_EQ(sidecar, file_format::sidecar_text("results", body));
+  for (const char* field : {"\"format\": \"dspbench\"", "\"kind\": \"results\"", "\"version\": 1", "\"bytes\": 27"})
+    EXPECT_NE(sidecar.find(field), std::string::npos) << field << " in " << sidecar;
+  const file_format::Contents back = file_format::read_checked(path, "results");
+  EXPECT_EQ(back.body, body);
+  EXPECT_EQ(back.version, 1);
+  EXPECT_EQ(back.header_lines, 0);
+  EXPECT_FALSE(file_format::is_newer_format(body, path, "results"));
+
+  auto fails = [&](const std::string& content, const std::string& sidecar_content, const std::string& kind,
+                   const std::string& expected) {
+    write_file_atomically(path, content);
+    write_file_atomically(side, sidecar_content);
+    const std::string message = testing::error_text([&] { file_format::read_sealed(path, kind); });
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find(expected), std::string::npos) << message;
+  };
+  fails(body.substr(0, 20), sidecar, "results", "is truncated or changed: it has 20 bytes, its sidecar '" + side + "' records 27");
+  fails(body + "x\n", sidecar, "results", "it has 29 bytes");
+  std::string flipped = body;
+  flipped[flipped.find("0.5")] = '7';
+  fails(flipped, sidecar, "results", "is corrupt or changed: checksum");
+  fails(body, file_format::sidecar_text("artefact", body), "results", "is a dspbench artefact file, expected results");
+  std::string newer = sidecar;
+  newer.replace(newer.find("\"version\": 1"), 12, "\"version\": 2");
+  fails(body, newer, "results", "results format v2, written by a newer dspbench; this build reads up to v1");
+  EXPECT_TRUE(file_format::is_newer_format(body, path, "results"));
+  std::string unknown = sidecar;
+  unknown.replace(unknown.find("\"results\""), 9, "\"weights\"");
+  fails(body, unknown, "", "unknown kind 'weights'");
+  fails(body, "{\"format\": \"dspbench\"", "results", "is not a JSON object");
+  std::string no_digest = sidecar;
+  no_digest.replace(no_digest.find("fnv1a64"), 7, "fnv1a32");
+  fails(body, no_digest, "results", "has no valid 'fnv1a64'");
+  EXPECT_FALSE(file_format::is_newer_format(body, path, "results"));  // damaged is not newer
+  std::filesystem::remove(side);
+  EXPECT_NE(testing::error_text([&] { file_format::read_sealed(path, "results"); })
+                .find("'" + path + "' has no dspbench sidecar '" + side + "' and no header line"),
+            std::string::npos);
+}
+
+TEST(FileFormat, CsvFilesSealedInLineBeforeSidecarsStillRead) {
+  const std::string path = temp_path("older.csv");
+  std::filesystem::remove(path + ".meta.json");
+  const std::string body = "task,score\nNeedleReach,0.5\n";
+  write_file_atomically(path, file_format::seal("results", body, path));
+  const file_format::Contents back = file_format::read_checked(path, "results");
+  EXPECT_EQ(back.body, body);
+  EXPECT_EQ(back.header_lines, 1);
+  std::string newer = read_file(path);
+  newer.replace(newer.find(" v1 "), 4, " v2 ");
+  EXPECT_TRUE(file_format::is_newer_format(newer, path, "results"));
+  EXPECT_FALSE(file_format::is_newer_format(newer, path, "cell"));
+}
+
 TEST(FileFormat, UserInputsNeedNoHeaderButAreCheckedWhenTheyHaveOne) {
   int lines = -1;
   EXPECT_EQ(file_format::unseal_input("method,task\n", "s.csv", &lines), "method,task\n");
@@ -80,6 +145,13 @@ TEST(FileFormat, UserInputsNeedNoHeaderButAreCheckedWhenTheyHaveOne) {
   EXPECT_NE(testing::error_text([] { file_format::unseal_input(" \n", "s.csv"); }).find("'s.csv' is empty"), std::string::npos);
   // A comment that merely starts with '#' is a user's, not ours.
   EXPECT_EQ(file_format::unseal_input("# my notes\n1\n", "e.txt"), "# my notes\n1\n");
+  // A CSV the suite wrote is checked by its sidecar when it is given as input.
+  const std::string path = temp_path("scores.csv");
+  file_format::write_sealed(path, "results", "method,task\nbc,NeedleReach\n");
+  EXPECT_EQ(file_format::read_input(path, &lines), "method,task\nbc,NeedleReach\n");
+  EXPECT_EQ(lines, 0);
+  write_file_atomically(path, "method,task\nbc,NeedlePick\n");
+  EXPECT_NE(testing::error_text([&] { file_format::read_input(path); }).find("is truncated or changed"), std::string::npos);
 }
 
 Dataset small_set(int episodes, bool perturbed) {
