@@ -12,12 +12,15 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=native -DNDEBUG")
 # Robustness builds (scripts/setup.sh --test builds both; see README "Robustness").
 #   -DDSPBENCH_SANITIZE=ON  AddressSanitizer + UndefinedBehaviorSanitizer, every target (build-asan)
 #   -DDSPBENCH_FUZZ=ON      libFuzzer targets in fuzz/ (needs CXX=clang++; build-fuzz)
+#   -DDSPBENCH_WERROR=ON    every warning of our code is an error (CI: scripts/setup.sh --test)
 option(DSPBENCH_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(DSPBENCH_FUZZ "Build the libFuzzer targets of fuzz/ (clang++ only)" OFF)
+option(DSPBENCH_WERROR "Treat warnings in dspbench's own code as errors" OFF)
 if(DSPBENCH_SANITIZE)
   # -O2 instead of -O3: shorter builds, and GCC 12.2's -O3 -march=native miscompiles braced
-  # constants; -march=native stays (the GEMM in nn/ needs AVX-512).
-  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g1 -march=native -DNDEBUG")
+  # constants; -march=native stays (the GEMM in nn/ needs AVX-512). No -DNDEBUG: the sanitizer
+  # build is where DSP_ASSERT's shape checks (and Eigen's own assertions) run.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -g1 -march=native")
 elseif(DSPBENCH_FUZZ)
   # Parsers need no speed; -O1 keeps the clang build of every library short.
   set(CMAKE_CXX_FLAGS_RELEASE "-O1 -g1 -march=native -DNDEBUG")
@@ -46,6 +49,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 # Debian's BulletConfig.cmake sets variables only; wrap them in an imported target.
 add_library(Bullet::Bullet INTERFACE IMPORTED)
@@ -58,8 +62,13 @@ set_target_properties(Bullet::Bullet PROPERTIES
   INTERFACE_INCLUDE_DIRECTORIES "${BULLET_ROOT_DIR}/${BULLET_INCLUDE_DIR}"
   INTERFACE_LINK_LIBRARIES "${_bullet_libs}")
 
+# Our code builds without a warning; dependencies are SYSTEM includes (imported targets), so
+# their headers do not count. GCC 12 still reports two of its own false positives inside system
+# headers after inlining; cmake/gcc12_false_positives.hpp silences exactly those lines.
 add_library(dspbench_warnings INTERFACE)
-target_compile_options(dspbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare)
+target_compile_options(dspbench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-sign-compare
+  "$<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:SHELL:-include ${CMAKE_SOURCE_DIR}/cmake/gcc12_false_positives.hpp>"
+  $<$<BOOL:${DSPBENCH_WERROR}>:-Werror>)
 
 # Provenance recorded in every result file: regenerated at every build (cmake/build_info.cmake).
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
@@ -90,7 +99,26 @@ endfunction()
 
 dspbench_library(dspbench_core core Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 add_dependencies(dspbench_core dspbench_build_info)
-target_include_directories(dspbench_core PUBLIC ${FCCP_INCLUDE_DIR})
+target_include_directories(dspbench_core SYSTEM PUBLIC ${FCCP_INCLUDE_DIR})
+# The data the binaries read (core/data_dir.hpp): installed under <prefix>/share/dspbench and, in
+# the build tree, copied to build/share/dspbench, so a build finds it without its source tree.
+file(RELATIVE_PATH _data_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/dspbench)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/core/data_dir.cpp PROPERTIES
+  COMPILE_DEFINITIONS DSPBENCH_INSTALL_DATA_FROM_BIN="${_data_from_bin}")
+file(GLOB _data_files CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}
+  ${CMAKE_SOURCE_DIR}/profiles/*.toml ${CMAKE_SOURCE_DIR}/grids/*.toml ${CMAKE_SOURCE_DIR}/paper/*)
+set(_data_copies "")
+foreach(_file ${_data_files})
+  set(_copy ${CMAKE_BINARY_DIR}/share/dspbench/${_file})
+  get_filename_component(_copy_dir ${_copy} DIRECTORY)
+  add_custom_command(OUTPUT ${_copy}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_copy_dir}
+    COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_SOURCE_DIR}/${_file} ${_copy}
+    DEPENDS ${CMAKE_SOURCE_DIR}/${_file} VERBATIM)
+  list(APPEND _data_copies ${_copy})
+endforeach()
+add_custom_target(dspbench_share ALL DEPENDS ${_data_copies})
+add_dependencies(dspbench_core dspbench_share)
 dspbench_library(dspbench_nn nn dspbench_core)
 dspbench_library(dspbench_envs envs dspbench_core Bullet::Bullet Threads::Threads)
 dspbench_library(dspbench_data data dspbench_envs)
@@ -109,10 +137,14 @@ target_link_libraries(dspbench_harness PRIVATE dspbench_warnings
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/benchmark/cli_*.cpp)
 add_executable(dspbench benchmark/main.cpp ${_cli_srcs})
 target_link_libraries(dspbench PRIVATE dspbench_warnings dspbench_harness CLI11::CLI11)
-target_compile_definitions(dspbench PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(dspbench_micro benchmark/micro.cpp)
 target_link_libraries(dspbench_micro PRIVATE dspbench_warnings dspbench_harness benchmark::benchmark)
+
+# `cmake --install build --prefix P`: P/bin/dspbench{,_micro}, P/share/dspbench/{profiles,grids,paper}.
+install(TARGETS dspbench dspbench_micro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY profiles grids DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY paper DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench)
 
 if(DSPBENCH_FUZZ)
   add_subdirectory(fuzz)

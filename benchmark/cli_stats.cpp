@@ -72,6 +72,7 @@ Subcommand add_compare(CLI::App& app) {
 Subcommand add_page(CLI::App& app) {
   struct Args {
     std::string results = "results", profile;
+    bool no_paper = false;
     report::ReportOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -81,7 +82,9 @@ Subcommand add_page(CLI::App& app) {
   sub->add_option("--profile", a->profile, "Profile named in captions (default: from the result rows)");
   sub->add_option("--reps", a->options.reps, "Bootstrap replicates")->capture_default_str();
   sub->add_option("--seed", a->options.seed, "Seed of the bootstrap draws")->capture_default_str();
+  sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
+            a->options.paper = !a->no_paper;
             const auto written = report::write_report(a->results, a->profile, a->options);
             for (const auto& note : written.notes) std::fprintf(stderr, "dspbench: %s\n", note.c_str());
             for (const auto& path : written.files) std::printf("wrote: %s\n", path.c_str());

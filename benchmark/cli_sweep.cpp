@@ -15,15 +15,15 @@ namespace dspbench::cli {
 namespace {
 // Per-artefact files (and the NeedleReach table) from results_dir/results.csv.
 int write_reports(const Grid& grid, const std::string& results, const Profile& profile, const std::string& only,
-                  bool quiet_missing) {
+                  bool quiet_missing, bool paper) {
   int total_missing = 0;
   const bool have_results = file_exists(results + "/results.csv");
   if (have_results && (only.empty() || only == "needle_reach"))
-    for (const auto& path : write_tables(results, profile.name)) std::printf("table: %s\n", path.c_str());
+    for (const auto& path : write_tables(results, profile.name, paper)) std::printf("table: %s\n", path.c_str());
   for (const auto& artefact : grid.artefacts) {
     if (!only.empty() && artefact.name != only) continue;
     int missing = 0;
-    for (const auto& path : write_artefact(grid, artefact.name, results, profile, missing))
+    for (const auto& path : write_artefact(grid, artefact.name, results, profile, missing, paper))
       std::printf("%s: %s\n", artefact.kind.c_str(), path.c_str());
     if (missing && !quiet_missing)
       std::printf("  %s: %d runnable cells have fewer finished seeds than the profile's %zu\n", artefact.name.c_str(),
@@ -32,7 +32,9 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
   }
   // The whole report (paper tables, figures, claims, HTML page) once everything is aggregated.
   if (have_results && only.empty()) {
-    const report::ReportFiles page = report::write_report(results, profile.name);
+    report::ReportOptions options;
+    options.paper = paper;
+    const report::ReportFiles page = report::write_report(results, profile.name, options);
     for (const auto& note : page.notes) std::printf("report: %s\n", note.c_str());
     std::printf("report: %s (%d tables, %d figures)\n", page.page.c_str(), page.tables, page.figures);
   }
@@ -50,7 +52,7 @@ Subcommand add_sweep(CLI::App& app) {
   struct Args {
     std::string grid = "paper", profile = "quick", results = "results", only, shard = "1/1";
     int jobs = 2;
-    bool dry_run = false, collect = false, quiet = false;
+    bool dry_run = false, collect = false, quiet = false, no_paper = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("sweep", "Run the cells of a grid (cached, resumable, shardable) and write the tables");
@@ -66,6 +68,7 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_flag("--collect", a->collect,
                 "Compute nothing: merge every finished cell in --results into results.csv and write the artefacts");
   sub->add_flag("--quiet", a->quiet, "No progress lines");
+  sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
             DSP_DEMAND(a->jobs > 0, "--jobs must be positive, got " << a->jobs);
             const auto [shard_index, shard_count] = parse_shard(a->shard);
@@ -78,6 +81,8 @@ Subcommand add_sweep(CLI::App& app) {
               std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
               return 0;
             }
+            // The tables at the end compare with the paper: a missing reported.csv fails before any cell runs.
+            if (!a->no_paper) report::paper_numbers(true);
             make_directories(a->results);
             demand_writable_directory(a->results);  // now, not after the first cells have run
             SweepOptions options;
@@ -95,7 +100,7 @@ Subcommand add_sweep(CLI::App& app) {
               std::printf("skipped (not dropped):\n");
               for (const auto& line : s.skips) std::printf("  skipped: %s\n", line.c_str());
             }
-            write_reports(grid, a->results, profile, a->only, false);
+            write_reports(grid, a->results, profile, a->only, false, !a->no_paper);
             std::printf("results: %s/results.csv (%d rows)\n", a->results.c_str(), s.results_rows);
             for (const auto& f : s.failures) std::printf("  failed: %s\n", f.c_str());
             if (s.failed) return 4;
@@ -106,6 +111,7 @@ Subcommand add_sweep(CLI::App& app) {
 Subcommand add_report(CLI::App& app) {
   struct Args {
     std::string results = "results", profile = "quick", grid = "paper", only;
+    bool no_paper = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("report", "Write the tables and figure data from an existing results directory");
@@ -114,11 +120,12 @@ Subcommand add_report(CLI::App& app) {
   sub->add_option("--grid", a->grid, "Grid declaring the artefacts")->capture_default_str();
   sub->add_option("--only", a->only,
                   "Only this artefact; exits with status 3 when one of its runnable cells has no finished result");
+  sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
             const Grid grid = load_grid(a->grid);
             if (!a->only.empty()) grid.artefact(a->only);
             const Profile profile = load_profile(a->profile);
-            const int missing = write_reports(grid, a->results, profile, a->only, false);
+            const int missing = write_reports(grid, a->results, profile, a->only, false, !a->no_paper);
             return !a->only.empty() && missing ? 3 : 0;
           }};
 }

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
-#include "core/build_info.hpp"
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "data/action_noise.hpp"
@@ -251,7 +251,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   return grid;
 }
 
-std::string grids_directory() { return std::string(build_info::kSourceDir) + "/grids"; }
+std::string grids_directory() { return data_path("grids"); }
 
 Grid load_grid(const std::string& name_or_path) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";

@@ -103,10 +103,7 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
     body = file_format::unseal(text, path, "cell", &version);
   } catch (const Error&) {
     // Partial, corrupt or foreign: recomputed. A newer format is not ours to overwrite.
-    const std::string first = text.substr(0, text.find('\n'));
-    if (first.rfind("# dspbench cell v", 0) == 0 && first.size() > 17 &&
-        std::atoi(first.c_str() + 17) > file_format::current_version("cell"))
-      throw;
+    if (file_format::is_newer_format(text, path, "cell")) throw;
     return false;
   }
   const size_t first = body.find('\n');
@@ -211,7 +208,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       // The filter log first, the row (with its done marker) last: a finished row implies its log.
       if (!run.filter_log.empty())
         file_format::write_sealed(cell_dir + "/" + cell.key + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
-      write_file_atomically(cell_dir + "/" + cell.key + ".csv", cell_file_text(run.row));
+      file_format::write_sealed(cell_dir + "/" + cell.key + ".csv", "cell", to_csv({run.row}));
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
       failure = e.what();
@@ -277,14 +274,12 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
 }
 
 std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
-                                        const Profile& profile, int& missing) {
+                                        const Profile& profile, int& missing, bool compare_paper) {
   const Artefact& artefact = grid.artefact(name);
   missing = 0;
   std::vector<report::ResultRecord> results;
   if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv");
-  const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
-  std::map<std::string, report::PaperValue> reported;
-  if (file_exists(reported_path)) reported = report::read_reported(reported_path);
+  const auto reported = report::paper_numbers(compare_paper);
 
   auto setting_of = [](const CellConfig& c) {
     return "(" + std::to_string(c.clean) + "," + std::to_string(c.perturbed) + ") " + (c.perturbed ? c.noise : "clean");
@@ -388,14 +383,10 @@ std::vector<std::string> write_artefact(const Grid& grid, const std::string& nam
   return written;
 }
 
-std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name) {
+std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name,
+                                      bool compare_paper) {
   const auto results = report::read_results(results_dir + "/results.csv");
-  const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
-  std::map<std::string, report::PaperValue> reported;
-  if (file_exists(reported_path))
-    reported = report::read_reported(reported_path);
-  else
-    std::fprintf(stderr, "dspbench: warning: %s not found; tables show no paper numbers\n", reported_path.c_str());
+  const auto reported = report::paper_numbers(compare_paper);
   const std::string table_dir = results_dir + "/tables";
   make_directories(table_dir);
   std::vector<std::string> written;

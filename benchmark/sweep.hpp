@@ -26,10 +26,12 @@ struct SweepSummary {
   int results_rows = 0;                 // rows written to results.csv
 };
 
-// A cell file is a dspbench "cell" file (core/file_format.hpp): the header line with the checksum,
-// then the CSV header and one row. Returns false for a missing, partial or corrupt file, or one
-// whose config_hash is not `key` (the sweep recomputes it); throws for a newer format version.
+// A cell file is a dspbench "cell" file (core/file_format.hpp): a CSV header and one row, with
+// its checksum in the sidecar <key>.csv.meta.json (or, written before sidecars, in a header
+// line). Returns false for a missing, partial or corrupt file, or one whose config_hash is not
+// `key` (the sweep recomputes it); throws for a newer format version.
 bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row);
+// The older, sealed-in-line text of a cell file (still read; the sweep now writes a sidecar).
 std::string cell_file_text(const ResultRow& row);
 
 // Runs every runnable cell of `cells` not yet cached, keeps going past failures, then writes
@@ -47,10 +49,12 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
 // Writes results_dir/artefacts/<name>.csv (one row per declared cell: runs, IQM with a
 // stratified-bootstrap 95% CI, the paper's value) and, for a figure, its data file(s).
 // Returns the files written; `missing` counts runnable cells without a finished row.
+// `compare_paper` false (--no-paper): no paper column values, and reported.csv is not needed.
 std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
-                                        const Profile& profile, int& missing);
+                                        const Profile& profile, int& missing, bool compare_paper = true);
 
 // Writes results_dir/tables/*.{csv,tex} from results_dir/results.csv; returns the files written.
-std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name);
+std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name,
+                                      bool compare_paper = true);
 
 }  // namespace dspbench

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
-#include "core/build_info.hpp"
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 
@@ -117,7 +117,7 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   return p;
 }
 
-std::string profiles_directory() { return std::string(build_info::kSourceDir) + "/profiles"; }
+std::string profiles_directory() { return data_path("profiles"); }
 
 std::vector<std::string> profile_names() {
   std::vector<std::string> names;

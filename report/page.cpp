@@ -2,7 +2,7 @@
 
 // Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
 #define CSV_IO_NO_THREAD
-#include <libfccp/csv.h>
+#include "core/csv_reader.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -80,13 +80,6 @@ std::vector<std::string> shared_strata(const std::map<std::string, BySeed>& a, c
   for (const auto& [k, v] : a)
     if (b.count(k)) out.push_back(k);
   return out;
-}
-
-std::string verdict_from(const IntervalEstimate& diff, double target_low, double target_high) {
-  // Reproduced: the CI lies inside the claimed region; not reproduced: entirely outside.
-  if (diff.low >= target_low && diff.high <= target_high) return "reproduced";
-  if (diff.high < target_low || diff.low > target_high) return "not reproduced";
-  return "inconclusive";
 }
 
 const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
@@ -402,11 +395,10 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   ReportFiles rep;
   const auto results = read_results(results_dir + "/results.csv");
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
-  std::string reported_path = options.reported_csv;
-  if (reported_path.empty()) reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
-  std::map<std::string, PaperValue> reported;
-  if (file_exists(reported_path)) reported = read_reported(reported_path);
-  else rep.notes.push_back("warning: " + reported_path + " not found; tables show no paper numbers");
+  const std::string reported_path =
+      !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
+  const auto reported = paper_numbers(options.paper, reported_path);
+  if (!options.paper) rep.notes.push_back("no comparison with the paper (--no-paper): tables show no paper numbers");
 
   std::string profile = profile_name;
   if (profile.empty()) {
@@ -695,7 +687,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   prow("runs per task", tasks);
   prow("statistics", "IQM (25% trimmed mean over runs × tasks), stratified bootstrap (runs resampled within each task), " +
                          std::to_string(options.reps) + " replicates, 95% percentile intervals, seed " + std::to_string(options.seed));
-  prow("paper numbers", reported_path);
+  prow("paper numbers", options.paper ? reported_path : "not compared (--no-paper)");
   h << "</tbody></table>\n";
   for (const auto& n : rep.notes) h << "<p class=\"note\">" << html_escape(n) << "</p>\n";
   h << "<h2 id=\"tables\">Tables</h2>\n" << tables_html.str();

@@ -14,7 +14,8 @@ namespace dspbench::report {
 struct ReportOptions {
   int reps = 50000;
   uint64_t seed = 0;
-  std::string reported_csv;  // default: <source>/../shared/paper/reported.csv
+  std::string reported_csv;  // default: paper_numbers_path(), the data directory's paper/reported.csv
+  bool paper = true;         // false (--no-paper): no paper numbers, and no reported.csv needed
   std::string gnuplot = "gnuplot";  // a program name or path; "" disables figures
 };
 

@@ -2,7 +2,7 @@
 
 // Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
 #define CSV_IO_NO_THREAD
-#include <libfccp/csv.h>
+#include "core/csv_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
@@ -67,8 +68,8 @@ void push_unique(std::vector<T>& v, const T& x) {
 
 std::vector<ResultRecord> read_results(const std::string& path) {
   DSP_DEMAND(file_exists(path), "cannot read results '" << path << "': no such file");
-  const std::string body = file_format::read_sealed(path, "results");
-  return parse_results(body, path, 1);
+  const file_format::Contents file = file_format::read_checked(path, "results");
+  return parse_results(file.body, path, file.header_lines);
 }
 
 std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines) {
@@ -121,6 +122,17 @@ std::map<std::string, PaperValue> read_reported(const std::string& path) {
     DSP_DEMAND(false, "cannot read the paper's numbers '" << path << "': " << e.what());
   }
   return out;
+}
+
+std::string paper_numbers_path() { return data_path("paper/reported.csv"); }
+
+std::map<std::string, PaperValue> paper_numbers(bool compare, const std::string& path) {
+  if (!compare) return {};
+  const std::string p = path.empty() ? paper_numbers_path() : path;
+  DSP_DEMAND(file_exists(p), "cannot read the paper's numbers '"
+                                 << p << "': no such file (it ships in paper/ of the repository and is installed "
+                                 << "with the suite; pass --no-paper to write tables without the paper's numbers)");
+  return read_reported(p);
 }
 
 bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::string& task) {

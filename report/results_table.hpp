@@ -1,5 +1,5 @@
 // result rows → aggregates → tables: IQM over seeds with stratified-bootstrap 95% CIs, next
-// to the paper's own numbers (../shared/paper/reported.csv).
+// to the paper's own numbers (paper/reported.csv of the data directory, core/data_dir.hpp).
 #pragma once
 
 #include <cstdint>
@@ -31,6 +31,11 @@ struct PaperValue {
 };
 // (table, row, column) → value, from reported.csv.
 std::map<std::string, PaperValue> read_reported(const std::string& path);
+// The paper's numbers the suite ships: <data directory>/paper/reported.csv.
+std::string paper_numbers_path();
+// What tables compare against: read_reported(`path`, or paper_numbers_path() when empty). A
+// missing file is an Error naming it and --no-paper; `compare` false (--no-paper) reads nothing.
+std::map<std::string, PaperValue> paper_numbers(bool compare, const std::string& path = "");
 std::string reported_key(const std::string& table, const std::string& row, const std::string& column);
 
 // One cell of a comparison table: which rows it aggregates and where the paper reports it.

@@ -2,7 +2,7 @@
 
 // Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
 #define CSV_IO_NO_THREAD
-#include <libfccp/csv.h>
+#include "core/csv_reader.hpp"
 
 #include <algorithm>
 #include <cmath>

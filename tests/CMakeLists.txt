@@ -17,10 +17,14 @@ foreach(dir core nn envs data dsp dsp/thresholds baselines benchmark report)
   if(_unit)
     add_executable(${_exe}_tests ${_unit})
     target_link_libraries(${_exe}_tests PRIVATE dspbench_warnings ${_lib_${dir}} GTest::gtest_main)
+    # The source dir is for test inputs (tests/benchmark/grids); the suite's own data comes
+    # from build/share/dspbench, as the installed binaries get theirs (core/data_dir.hpp).
     target_compile_definitions(${_exe}_tests PRIVATE DSPBENCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-      DSPBENCH_BINARY="$<TARGET_FILE:dspbench>")
+      DSPBENCH_BINARY="$<TARGET_FILE:dspbench>" DSPBENCH_BUILD_DIR="${CMAKE_BINARY_DIR}"
+      DSPBENCH_CMAKE="${CMAKE_COMMAND}")
     if(dir STREQUAL "benchmark")
-      add_dependencies(${_exe}_tests dspbench)  # CLI tests run the real executable
+      # CLI tests run the real executable; the install test installs both.
+      add_dependencies(${_exe}_tests dspbench dspbench_micro)
     endif()
     gtest_discover_tests(${_exe}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()

@@ -189,10 +189,7 @@ TEST(Cli, SweepCachesFinishedCellsAndWritesTables) {
   EXPECT_EQ(read_file(dir + "/results.csv"), results);
   const std::string latex = read_file(dir + "/tables/needle_reach.tex");
   EXPECT_NE(latex.find("\\toprule"), std::string::npos);
-  if (file_exists(std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv"))
-    EXPECT_NE(latex.find("paper 1.00"), std::string::npos) << latex;
-  else
-    EXPECT_NE(first.out.find("reported.csv not found"), std::string::npos) << first.out;
+  EXPECT_NE(latex.find("paper 1.00"), std::string::npos) << latex;
   EXPECT_TRUE(file_exists(dir + "/tables/needle_reach.csv"));
 }
 

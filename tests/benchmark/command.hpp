@@ -15,9 +15,9 @@ struct CommandResult {
   std::string out;  // stdout and stderr together
 };
 
-// `env` is prepended to the command ("NAME=value ..." or empty).
-inline CommandResult run_dspbench(const std::string& args, const std::string& env = "") {
-  const std::string command = env + (env.empty() ? "" : " ") + DSPBENCH_BINARY + " " + args + " 2>&1";
+// A shell command line; the output of its last command, stdout and stderr together.
+inline CommandResult run_command(const std::string& shell_command) {
+  const std::string command = shell_command + " 2>&1";
   CommandResult r;
   FILE* pipe = ::popen(command.c_str(), "r");
   std::array<char, 4096> buffer{};
@@ -26,6 +26,11 @@ inline CommandResult run_dspbench(const std::string& args, const std::string& en
   const int status = ::pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // -1: killed by a signal (a crash)
   return r;
+}
+
+// `env` is prepended to the command ("NAME=value ..." or empty).
+inline CommandResult run_dspbench(const std::string& args, const std::string& env = "") {
+  return run_command(env + (env.empty() ? "" : " ") + DSPBENCH_BINARY + " " + args);
 }
 
 // A fresh, empty directory under the system temporary directory.

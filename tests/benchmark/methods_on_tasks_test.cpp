@@ -31,7 +31,9 @@ TEST(MethodsOnTasks, EveryMethodRunsOnEveryPsmAndBiPsmTaskWithBothNoiseLevels) {
         EXPECT_EQ(run.row.get("task"), spec.name);
         EXPECT_EQ(std::stoi(run.row.get("demo_perturbed_transitions")), 2 * spec.horizon);
         EXPECT_GT(std::stoi(run.row.get("demo_perturbed_labelled")), 0) << spec.name << " " << noise;
-        if (method == "dsp") EXPECT_FALSE(run.filter_log.empty());
+        if (method == "dsp") {
+          EXPECT_FALSE(run.filter_log.empty());
+        }
         ++cells;
       }
     }

@@ -95,10 +95,14 @@ TEST(Grid, PaperGridDeclaresEveryArtefactAndSharesCells) {
       type3_skipped = c.skip_reason.find("no trajectory-level perturbation type 3") != std::string::npos;
     bool registered = false;
     for (const auto& entry : task_registry()) registered = registered || entry.name == c.config.task;
-    if (!registered) EXPECT_NE(c.skip_reason.find("is not registered yet"), std::string::npos) << c.config.task;
-    else if (c.config.noise.rfind("type", 0) != 0) EXPECT_EQ(c.skip_reason, "") << c.config.task;
-    if (c.config.method == "dsp" && c.config.perturbed > 0 && c.artefacts.size() == 1 && c.artefacts[0] != "thresholds")
+    if (!registered) {
+      EXPECT_NE(c.skip_reason.find("is not registered yet"), std::string::npos) << c.config.task;
+    } else if (c.config.noise.rfind("type", 0) != 0) {
+      EXPECT_EQ(c.skip_reason, "") << c.config.task;
+    }
+    if (c.config.method == "dsp" && c.config.perturbed > 0 && c.artefacts.size() == 1 && c.artefacts[0] != "thresholds") {
       EXPECT_EQ(c.config.threshold, c.config.noise.rfind("type", 0) == 0 ? "strict" : "mean") << c.config.noise;
+    }
   }
   EXPECT_TRUE(shared);
   EXPECT_TRUE(type3_skipped);
@@ -180,6 +184,25 @@ TEST(Cache, PartialOrCorruptFilesAreNeverRead) {
   EXPECT_FALSE(read_cell_file(dir + "/abc.csv", "abc", header, line));
   write_file_atomically(dir + "/abc.csv", text + "x");
   EXPECT_FALSE(read_cell_file(dir + "/abc.csv", "abc", header, line));
+
+  // As the sweep writes them now: plain CSV with a sidecar.
+  const std::string body = to_csv({row});
+  file_format::write_sealed(dir + "/new.csv", "cell", body);
+  EXPECT_EQ(read_file(dir + "/new.csv"), body);
+  ASSERT_TRUE(read_cell_file(dir + "/new.csv", "abc", header, line));
+  EXPECT_EQ(line, "NeedleReach,0.5,abc");
+  write_file_atomically(dir + "/new.csv", body.substr(0, body.size() - 3));  // the sidecar no longer matches
+  EXPECT_FALSE(read_cell_file(dir + "/new.csv", "abc", header, line));
+  write_file_atomically(dir + "/new.csv", body);
+  std::filesystem::remove(dir + "/new.csv.meta.json");  // its sidecar lost
+  EXPECT_FALSE(read_cell_file(dir + "/new.csv", "abc", header, line));
+  // A newer format is not overwritten: reading it stops the sweep.
+  std::string newer = file_format::sidecar_text("cell", body);
+  newer.replace(newer.find("\"version\": 1"), 12, "\"version\": 9");
+  write_file_atomically(dir + "/new.csv.meta.json", newer);
+  EXPECT_NE(testing::error_text([&] { read_cell_file(dir + "/new.csv", "abc", header, line); })
+                .find("cell format v9, written by a newer dspbench"),
+            std::string::npos);
 }
 
 TEST(Sweep, DryRunCountsRunnableAndSkippedPerArtefact) {

@@ -119,11 +119,12 @@ RunResult run(int threads) {
   return r;
 }
 
-// Keeps the allocations of the counter test from being optimised away.
+// Keeps the allocations of the counter test from being optimised away: volatile writes to a
+// variable outside the function are never elided.
+volatile const void* g_sink = nullptr;
 void benchmark_sink(volatile const void* a, volatile const void* b) {
-  static volatile const void* sink;
-  sink = a;
-  sink = b;
+  g_sink = a;
+  g_sink = b;
 }
 
 bool same_bytes(const float* a, const float* b, size_t n) { return std::memcmp(a, b, n * sizeof(float)) == 0; }

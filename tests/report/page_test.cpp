@@ -78,8 +78,7 @@ TEST(ReportClaims, VerdictsFollowTheRuns) {
 }
 
 TEST(ReportClaims, PaperInconsistenciesComeFromReportedCsv) {
-  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
-  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = paper_numbers_path();  // shipped in paper/, copied into the build's data directory
   const auto list = paper_inconsistencies(read_reported(path));
   ASSERT_GE(list.size(), 3u);
   EXPECT_NE(list[0].find("noise_types prints 0.96"), std::string::npos) << list[0];

@@ -19,8 +19,7 @@ TEST(PaperTables, FiveTablesWithTheirNames) {
 }
 
 TEST(PaperTables, EveryPaperKeyIsInReportedCsv) {
-  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
-  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = paper_numbers_path();  // shipped in paper/, copied into the build's data directory
   const auto reported = read_reported(path);
   std::map<std::string, int> per_table;
   for (const auto& t : paper_tables())

@@ -7,6 +7,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "tests/error_text.hpp"
 
 namespace dspbench::report {
 namespace {
@@ -103,13 +104,17 @@ TEST(ResultsTable, BadFilesAreNamed) {
     read_results(path);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ":3: success_rate 1.7 is not in [0, 1]"), std::string::npos) << e.what();
+    // line 2 of the plain CSV (its sidecar adds no line)
+    EXPECT_NE(std::string(e.what()).find(path + ":2: success_rate 1.7 is not in [0, 1]"), std::string::npos) << e.what();
   }
+  // Sealed in line, as before sidecars: the header line shifts the row to line 3.
+  const std::string older = std::filesystem::path(path).replace_filename("dspbench_table_older.csv").string();
+  write_file_atomically(older, file_format::seal("results", read_file(path), older));
+  EXPECT_NE(testing::error_text([&] { read_results(older); }).find(older + ":3: success_rate 1.7"), std::string::npos);
 }
 
 TEST(ResultsTable, ReadsThePapersNumbers) {
-  const std::string path = std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv";
-  if (!file_exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = paper_numbers_path();  // shipped in paper/, copied into the build's data directory
   const auto reported = read_reported(path);
   EXPECT_EQ(reported.at(reported_key("noise_types", "NeedleReach", "Gaussian/Perturbed")).value, "0.96");
   EXPECT_EQ(reported.at(reported_key("mixes", "NeedleReach", "Action/(25,25)/Perturbed")).value, "0.10");
