@@ -12,12 +12,12 @@ them in rounds and reports, per benchmark and binary, the fastest and the median
 
   scripts/micro_compare.py torch [--rounds 3] [--reference PATH] BIN
       each round runs BIN's stage-1, sampling and stage-2 cases and BM_FmaPeak, then the
-      PyTorch reference (../shared/reference/perf/torch_dsp_step.py, with the variables its
-      docstring gives) for 1 and 2 threads at obs/act 19/5 and 35/10; prints the per-round
-      ratios PyTorch / ours (ours: median of 3 repetitions; PyTorch: its median of 200 steps)
+      PyTorch side (scripts/torch_dsp_step.py, the same policy and step in PyTorch, with the
+      variables its docstring gives) for 1 and 2 threads at obs/act 19/5 and 35/10; prints the
+      per-round ratios PyTorch / ours (ours: median of 3 repetitions; PyTorch: its median of 200 steps)
 
 Defaults: --rounds 3; ab --filter 'BM_(Stage1Step|Sample5|Stage2Step)/obs:19/act:5/threads:1';
-torch --reference <repository>/../shared/reference/perf/torch_dsp_step.py.
+torch --reference scripts/torch_dsp_step.py (beside this script).
 """
 import argparse
 import collections
@@ -27,7 +27,7 @@ import statistics
 import subprocess
 import sys
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = os.path.dirname(os.path.abspath(__file__))
 TORCH_CASES = (("Stage1Step", "stage1_ms"), ("Sample5", "sample5_ms"), ("Stage2Step", "stage2_ms"))
 SHAPES = ((19, 5), (35, 10))
 
@@ -70,7 +70,7 @@ def ab(args):
 
 def torch(args):
     if not os.path.exists(args.reference):
-        sys.exit(f"micro_compare: no PyTorch reference at {args.reference} (--reference)")
+        sys.exit(f"micro_compare: no PyTorch script at {args.reference} (--reference)")
     env_common = {"OPENBLAS_CORETYPE": "SkylakeX", "ATEN_CPU_CAPABILITY": "avx512", "OMP_WAIT_POLICY": "passive",
                   "GLIBC_TUNABLES": "glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=268435456"}
     for r in range(1, args.rounds + 1):
@@ -82,7 +82,7 @@ def torch(args):
                 out = subprocess.run(["/usr/bin/python3", args.reference, "--threads", str(threads), "--obs", str(obs),
                                       "--act", str(act)], capture_output=True, text=True, env=env)
                 if out.returncode != 0:
-                    sys.exit(f"micro_compare: the PyTorch reference failed: {out.stderr.strip()[-300:]}")
+                    sys.exit(f"micro_compare: the PyTorch script failed: {out.stderr.strip()[-300:]}")
                 reference = json.loads(out.stdout)
                 for case, key in TORCH_CASES:
                     mine = statistics.median(ours[f"BM_{case}/obs:{obs}/act:{act}/threads:{threads}/real_time"])
@@ -99,8 +99,7 @@ def main():
     p_ab.add_argument("binaries", nargs="+")
     p_torch = sub.add_parser("torch", help="interleave dspbench_micro with the PyTorch reference")
     p_torch.add_argument("--rounds", type=int, default=3)
-    p_torch.add_argument("--reference",
-                         default=os.path.join(REPO, "..", "shared", "reference", "perf", "torch_dsp_step.py"))
+    p_torch.add_argument("--reference", default=os.path.join(HERE, "torch_dsp_step.py"))
     p_torch.add_argument("binary")
     args = parser.parse_args()
     if args.rounds < 1:

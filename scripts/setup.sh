@@ -2,9 +2,11 @@
 # The two commands of the README, in one script.
 #   scripts/setup.sh            install what is missing, build Release, run the paper's tables
 #                               on the default profile (DSPBENCH_PROFILE, default quick)
-#   scripts/setup.sh --test     install what is missing, build, run `ctest -L unit`; then the
-#                               same unit tests under ASan+UBSan (build-asan) and a fuzz smoke run
-#                               of every parser (build-fuzz, clang++, DSPBENCH_FUZZ_SECONDS each, default 5)
+#   scripts/setup.sh --test     install what is missing (chromium too, for the browser test), build
+#                               with -DDSPBENCH_WERROR=ON, run `ctest -L unit`; then the same unit
+#                               tests under ASan+UBSan with DSP_ASSERT armed (build-asan) and a fuzz
+#                               smoke run of every parser (build-fuzz, clang++, DSPBENCH_FUZZ_SECONDS
+#                               each, default 5); a summary at the end says what did not run
 #   scripts/setup.sh --cluster  also install slurm-wlm, munge, parallel; build; run `ctest -L cluster`
 # Both are idempotent: installed packages, a configured build and finished cells are skipped.
 set -euo pipefail
@@ -28,7 +30,10 @@ required=(cmake g++ make git pkg-config libbullet-dev libeigen3-dev libgtest-dev
           libcli11-dev libfccp-dev nlohmann-json3-dev libtomlplusplus-dev)
 optional=(gnuplot-nox)
 if [ "$mode" = cluster ]; then required+=(slurm-wlm munge parallel python3); fi
-if [ "$mode" = test ]; then required+=(clang libclang-rt-14-dev); fi  # libFuzzer and its runtime
+if [ "$mode" = test ]; then
+  required+=(clang libclang-rt-14-dev)  # libFuzzer and its runtime
+  optional+=(chromium)                  # tests/report/page_test.cpp opens the page in it
+fi
 
 is_installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -43,21 +48,29 @@ if [ ${#missing[@]} -gt 0 ] || [ ${#missing_optional[@]} -gt 0 ]; then
   if [ ${#missing[@]} -gt 0 ]; then
     as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
   fi
-  if [ ${#missing_optional[@]} -gt 0 ]; then
-    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing_optional[@]}" \
-      || echo "setup: optional ${missing_optional[*]} not installed; figures will be skipped"
-  fi
+  # One at a time, so that one that cannot be installed does not keep the others out.
+  for p in "${missing_optional[@]}"; do
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "$p" \
+      || echo "setup: optional $p could not be installed"
+  done
 else
   echo "setup: all Debian packages present"
 fi
+not_installed=()
+for p in "${optional[@]}"; do is_installed "$p" || not_installed+=("$p"); done
+if ! is_installed gnuplot-nox; then echo "setup: gnuplot-nox is not installed; the report's figures will be skipped"; fi
 
-if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+if [ "$mode" = test ]; then
+  # CI: a warning in our code fails the build (re-run every time, so an older build dir gets it too).
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDSPBENCH_PROFILE="$profile" -DDSPBENCH_WERROR=ON
+elif [ ! -f "$build_dir/CMakeCache.txt" ]; then
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDSPBENCH_PROFILE="$profile"
 fi
 cmake --build "$build_dir" -j "$jobs"
 
 if [ "$mode" = test ]; then
-  ctest --test-dir "$build_dir" -L unit --output-on-failure -j "$jobs"
+  unit_log="$build_dir/ctest-unit.log"
+  ctest --test-dir "$build_dir" -L unit --output-on-failure -j "$jobs" | tee "$unit_log"
   # The same unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (every library, test
   # and the dspbench executable the CLI tests run). Any report fails the run.
   asan_dir="${DSPBENCH_ASAN_BUILD_DIR:-build-asan}"
@@ -74,6 +87,16 @@ if [ "$mode" = test ]; then
   t0=$(date +%s)
   scripts/fuzz.sh "${DSPBENCH_FUZZ_SECONDS:-5}" "${DSPBENCH_FUZZ_BUILD_DIR:-build-fuzz}"
   echo "setup: fuzz build and smoke run took $(( $(date +%s) - t0 ))s"
+  # What did not run, said last so that it is not lost in the logs above.
+  echo "setup: summary"
+  if grep -q "RendersInHeadlessChromium .*Passed" "$unit_log"; then
+    echo "setup:   browser test ReportPage.RendersInHeadlessChromium ran in Chromium and passed"
+  elif ! is_installed chromium; then
+    echo "setup:   browser test ReportPage.RendersInHeadlessChromium did NOT run: chromium could not be installed"
+  else
+    echo "setup:   browser test ReportPage.RendersInHeadlessChromium did NOT run (see $unit_log)"
+  fi
+  for p in "${not_installed[@]}"; do echo "setup:   optional package $p is not installed"; done
 elif [ "$mode" = cluster ]; then
   ctest --test-dir "$build_dir" -L cluster --output-on-failure
 else
