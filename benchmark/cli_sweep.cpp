@@ -18,12 +18,12 @@ namespace dspbench::cli {
 namespace {
 // Per-artefact files (and the NeedleReach table) from results_dir/results.csv.
 int write_reports(const Grid& grid, const std::string& results, const Profile& profile, const std::string& only,
-                  bool quiet_missing) {
+                  bool quiet_missing, bool paper) {
   int total_missing = 0;
   const bool have_results = file_exists(results + "/results.csv");
   // Everything is computed (every input read and checked) before the first file is written.
   RenderedFiles tables;
-  if (have_results && (only.empty() || only == "needle_reach")) tables = render_tables(results, profile.name);
+  if (have_results && (only.empty() || only == "needle_reach")) tables = render_tables(results, profile.name, paper);
   struct Rendered {
     const Artefact* artefact;
     RenderedFiles files;
@@ -33,7 +33,7 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
   for (const auto& artefact : grid.artefacts) {
     if (!only.empty() && artefact.name != only) continue;
     Rendered r{&artefact, {}, 0};
-    r.files = render_artefact(grid, artefact.name, results, profile, r.missing);
+    r.files = render_artefact(grid, artefact.name, results, profile, r.missing, paper);
     artefacts.push_back(std::move(r));
   }
   const bool page = have_results && only.empty();
@@ -48,7 +48,9 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
   }
   // The whole report (paper tables, figures, claims, HTML page) once everything is aggregated.
   if (page) {
-    const report::ReportFiles files = report::write_report(results, profile.name);
+    report::ReportOptions options;
+    options.paper = paper;
+    const report::ReportFiles files = report::write_report(results, profile.name, options);
     for (const auto& note : files.notes) std::printf("report: %s\n", note.c_str());
     std::printf("report: %s (%d tables, %d figures)\n", files.page.c_str(), files.tables, files.figures);
   }
@@ -66,7 +68,7 @@ Subcommand add_sweep(CLI::App& app) {
   struct Args {
     std::string grid = "paper", profile = "quick", results = "results", only, shard = "1/1";
     int jobs = 2;
-    bool dry_run = false, collect = false, quiet = false, retry_failed = false;
+    bool dry_run = false, collect = false, quiet = false, retry_failed = false, no_paper = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("sweep", "Run the cells of a grid (cached, resumable, shardable) and write the tables");
@@ -85,6 +87,7 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_flag("--quiet", a->quiet, "No progress lines");
   sub->add_flag("--retry-failed", a->retry_failed,
                 "Recompute cached cells whose run failed (without it they stay failed and the exit status is 4)");
+  sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
             const auto [shard_index, shard_count] = parse_shard(a->shard);
             const Grid grid = load_grid(a->grid);
@@ -100,6 +103,8 @@ Subcommand add_sweep(CLI::App& app) {
               DSP_DEMAND(std::filesystem::is_directory(a->results),
                          "--results '" << a->results << "': no such directory (nothing to collect)");
             }
+            // The tables at the end compare with the paper: a missing reported.csv fails before any cell runs.
+            if (!a->no_paper) report::paper_numbers(true);
             make_directories(a->results);
             demand_writable_directory(a->results);  // now, not after the first cells have run
             // Two sweeps of the same shard on one directory would compute every cell twice; other
@@ -135,7 +140,7 @@ Subcommand add_sweep(CLI::App& app) {
                        "--collect: no finished cell of grid '" << a->grid << "' with profile '" << profile.name << "' in "
                                                               << a->results << "/cells; nothing written");
             if (s.results_rows > 0) {
-              write_reports(grid, a->results, profile, a->only, false);
+              write_reports(grid, a->results, profile, a->only, false, !a->no_paper);
               std::printf("results: %s/results.csv (%d rows)\n", a->results.c_str(), s.results_rows);
             } else {
               std::printf("results: no finished cell yet; %s/results.csv and the reports not written\n", a->results.c_str());
@@ -149,6 +154,7 @@ Subcommand add_sweep(CLI::App& app) {
 Subcommand add_report(CLI::App& app) {
   struct Args {
     std::string results = "results", profile = "quick", grid = "paper", only;
+    bool no_paper = false;
   };
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("report", "Write the tables and figure data from an existing results directory");
@@ -157,6 +163,7 @@ Subcommand add_report(CLI::App& app) {
   sub->add_option("--grid", a->grid, "Grid declaring the artefacts")->capture_default_str();
   sub->add_option("--only", a->only,
                   "Only this artefact; exits with status 3 when one of its runnable cells has no finished result");
+  sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
             const Grid grid = load_grid(a->grid);
             if (!a->only.empty()) grid.artefact(a->only);
@@ -164,7 +171,7 @@ Subcommand add_report(CLI::App& app) {
             DSP_DEMAND(std::filesystem::is_directory(a->results), "--results '" << a->results << "': no such directory");
             DSP_DEMAND(file_exists(a->results + "/results.csv"),
                        "--results '" << a->results << "' has no results.csv (run dspbench sweep first)");
-            const int missing = write_reports(grid, a->results, profile, a->only, false);
+            const int missing = write_reports(grid, a->results, profile, a->only, false, !a->no_paper);
             return !a->only.empty() && missing ? 3 : 0;
           }};
 }

@@ -27,6 +27,11 @@ namespace dspbench {
 
 namespace {
 
+// A file to write, as write_sealed would write it (a .csv's sidecar first).
+void add_sealed(RenderedFiles& files, const std::string& path, const std::string& kind, const std::string& body) {
+  for (auto& f : file_format::sealed_files(path, kind, body)) files.push_back(std::move(f));
+}
+
 std::string cell_label(const CellConfig& c) {
   std::string label;
   for (const auto& [k, v] : c.identity()) label += (label.empty() ? "" : " ") + k + "=" + v;
@@ -89,7 +94,7 @@ std::string fixed4(double x) {
 }
 }  // namespace
 
-std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }
+std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }  // the older in-line form
 
 bool read_cell_file(const std::string& path, const std::string& key, std::string& header, std::string& row) {
   if (!file_exists(path)) return false;
@@ -105,10 +110,7 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
     body = file_format::unseal(text, path, "cell", &version);
   } catch (const Error&) {
     // Partial, corrupt or foreign: recomputed. A newer format is not ours to overwrite.
-    const std::string first = text.substr(0, text.find('\n'));
-    if (first.rfind("# dspbench cell v", 0) == 0 && first.size() > 17 &&
-        std::atoi(first.c_str() + 17) > file_format::current_version("cell"))
-      throw;
+    if (file_format::is_newer_format(text, path, "cell")) throw;
     return false;
   }
   const size_t first = body.find('\n');
@@ -248,9 +250,9 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       const std::string row_path = cell_dir + "/" + cell.key + ".csv";
       std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
-        files.emplace_back(filter_log_path(row_path),
-                           file_format::seal("filter_log", filter_log_csv(run.filter_log), filter_log_path(row_path)));
-      files.emplace_back(row_path, cell_file_text(run.row));
+        for (auto& f : file_format::sealed_files(filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log)))
+          files.push_back(std::move(f));
+      for (auto& f : file_format::sealed_files(row_path, "cell", to_csv({run.row}))) files.push_back(std::move(f));
       write_files_atomically(files);
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
@@ -317,8 +319,8 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
 }
 
 std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
-                                        const Profile& profile, int& missing) {
-  return write_rendered(render_artefact(grid, name, results_dir, profile, missing));
+                                        const Profile& profile, int& missing, bool compare_paper) {
+  return write_rendered(render_artefact(grid, name, results_dir, profile, missing, compare_paper));
 }
 
 std::vector<std::string> write_rendered(const RenderedFiles& files) {
@@ -326,20 +328,20 @@ std::vector<std::string> write_rendered(const RenderedFiles& files) {
   for (const auto& [path, text] : files) {
     make_directories(directory_of(path));
     write_file_atomically(path, text);
-    written.push_back(path);
+    const std::string sidecar = ".meta.json";
+    const bool is_sidecar = path.size() > sidecar.size() && path.compare(path.size() - sidecar.size(), sidecar.size(), sidecar) == 0;
+    if (!is_sidecar) written.push_back(path);
   }
   return written;
 }
 
 RenderedFiles render_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
-                              const Profile& profile, int& missing) {
+                              const Profile& profile, int& missing, bool compare_paper) {
   const Artefact& artefact = grid.artefact(name);
   missing = 0;
   std::vector<report::ResultRecord> results;
   if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv");
-  const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
-  std::map<std::string, report::PaperValue> reported;
-  if (file_exists(reported_path)) reported = report::read_reported(reported_path);
+  const auto reported = report::paper_numbers(compare_paper);
 
   // A row names the noise as the grid declares it, so "trajectory" cells of different types per
   // task share one setting (and one aggregate).
@@ -424,8 +426,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   }
   const std::string dir = results_dir + "/artefacts";
   RenderedFiles rendered;
-  rendered.emplace_back(dir + "/" + artefact.name + ".csv",
-                        file_format::seal("artefact", out.str(), dir + "/" + artefact.name + ".csv"));
+  add_sealed(rendered, dir + "/" + artefact.name + ".csv", "artefact", out.str());
 
   // A figure's data: the filter log of every finished DSP cell × seed, long format. A finished
   // row whose log is gone is an error, not a row silently left out of the figure.
@@ -456,30 +457,26 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
       }
     }
     const std::string path = dir + "/" + artefact.name + ".data.csv";
-    rendered.emplace_back(path, file_format::seal("artefact", data.str(), path));
+    add_sealed(rendered, path, "artefact", data.str());
   }
   return rendered;
 }
 
-std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name) {
-  return write_rendered(render_tables(results_dir, profile_name));
+std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name,
+                                      bool compare_paper) {
+  return write_rendered(render_tables(results_dir, profile_name, compare_paper));
 }
 
-RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name) {
+RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name, bool compare_paper) {
   const auto results = report::read_results(results_dir + "/results.csv");
-  const std::string reported_path = std::string(build_info::kSourceDir) + "/../shared/paper/reported.csv";
-  std::map<std::string, report::PaperValue> reported;
-  if (file_exists(reported_path))
-    reported = report::read_reported(reported_path);
-  else
-    std::fprintf(stderr, "dspbench: warning: %s not found; tables show no paper numbers\n", reported_path.c_str());
+  const auto reported = report::paper_numbers(compare_paper);
   const std::string table_dir = results_dir + "/tables";
   RenderedFiles rendered;
   for (const auto& spec : {report::needle_reach_table()}) {
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
     const std::string csv = table_dir + "/" + spec.name + ".csv", tex = table_dir + "/" + spec.name + ".tex";
-    rendered.emplace_back(csv, file_format::seal("table", report::table_csv(cells), csv));
-    rendered.emplace_back(tex, file_format::seal("table", report::table_latex(spec, cells, profile_name), tex));
+    add_sealed(rendered, csv, "table", report::table_csv(cells));
+    add_sealed(rendered, tex, "table", report::table_latex(spec, cells, profile_name));
   }
   return rendered;
 }

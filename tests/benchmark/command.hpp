@@ -101,6 +101,20 @@ inline CommandResult run_dspbench(const std::string& args, const std::string& en
   return run_argv(binary, words(args), words(env));
 }
 
+// A shell command line, for the install test alone (it installs with cmake and runs the installed
+// binary from another directory); the output of its last command, stdout and stderr together.
+inline CommandResult run_command(const std::string& shell_command) {
+  const std::string command = shell_command + " 2>&1";
+  CommandResult r;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::array<char, 4096> buffer{};
+  size_t n;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) r.out.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;  // -1: killed by a signal (a crash)
+  return r;
+}
+
 // A fresh, empty directory under the system temporary directory.
 inline std::string fresh_temp_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / name;

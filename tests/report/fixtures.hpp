@@ -14,6 +14,7 @@
 #include "core/atomic_file.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
+#include "report/results_table.hpp"
 
 namespace dspbench::report::testing {
 
@@ -89,8 +90,8 @@ inline double plausible(const FakeRow& r) {
 inline const std::vector<std::string> kManipulationTasks = {"NeedleReach", "GauzeRetrieve", "NeedlePick",
                                                             "PegTransfer", "NeedleRegrasp", "BiPegTransfer"};
 
-// reported.csv as the suite reads it until it has its own copy (tests read it from ../shared/paper).
-inline std::string reported_csv_path() { return std::string(DSPBENCH_SOURCE_DIR) + "/../shared/paper/reported.csv"; }
+// reported.csv as the suite reads it (paper/, copied into the build's data directory).
+inline std::string reported_csv_path() { return paper_numbers_path(); }
 
 // A results directory made of the paper's own noise_types table: for every printed cell, `seeds`
 // runs placed symmetrically around the printed value (offsets −1 … +1 times its printed ±, shrunk
