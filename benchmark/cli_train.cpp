@@ -66,10 +66,11 @@ Subcommand add_train(CLI::App& app) {
             const CellRun run = run_cell(a->cell, profile, a->threads, given.get());
             // One unit, the row last: a result file implies its log, and a full disk leaves neither.
             std::vector<std::pair<std::string, std::string>> files;
-            if (!run.filter_log.empty())
-              files.emplace_back(a->out + ".filter.csv",
-                                 file_format::seal("filter_log", filter_log_csv(run.filter_log), a->out + ".filter.csv"));
-            files.emplace_back(a->out, file_format::seal("results", to_csv({run.row}), a->out));
+            auto add = [&](const std::string& path, const char* kind, const std::string& body) {
+              for (auto& f : file_format::sealed_files(path, kind, body)) files.push_back(std::move(f));
+            };
+            if (!run.filter_log.empty()) add(a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
+            add(a->out, "results", to_csv({run.row}));
             write_files_atomically(files);
             const std::string status = run.row.get("status") == "ok"
                                            ? std::string("ok")

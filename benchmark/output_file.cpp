@@ -3,15 +3,27 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.hpp"
+#include "core/file_format.hpp"
 #include "core/error.hpp"
 
 namespace dspbench {
 
 namespace {
-// The kind in a dspbench header line ("# dspbench results v1 fnv1a64=..."), or "" when the
-// file does not start with one. Only the first line is read: the file may be large.
+// The kind in a CSV's sidecar or a dspbench header line ("# dspbench results v1 fnv1a64=..."),
+// or "" when the file has neither. Only the first line is read: the file may be large.
 std::string kind_of_existing(const std::string& path) {
+  // A plain CSV's record is its sidecar (core/file_format.hpp).
+  if (file_format::uses_sidecar(path) && file_exists(file_format::sidecar_path(path))) {
+    try {
+      const auto meta = nlohmann::json::parse(read_file(file_format::sidecar_path(path)));
+      if (meta.value("format", "") == "dspbench") return meta.value("kind", "");
+    } catch (const std::exception&) {
+    }
+    return "";
+  }
   std::ifstream in(path, std::ios::binary);
   std::string line;
   std::getline(in, line);

@@ -237,10 +237,26 @@ ScoreMatrix matrix_over(const StrataScores& groups, const std::vector<std::strin
   return ScoreMatrix::from_task_columns(cols, strata);
 }
 
+static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs,
+                                                          const Rng& root, int reps,
+                                                          const std::map<std::string, PaperValue>& reported);
+
 std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs, uint64_t seed,
                                      int reps, const std::map<std::string, PaperValue>& reported) {
   std::vector<ClaimCheck> out;
   const Rng root(seed);
+  // The claims are about DSP as the paper writes it (only D̃ filtered); rows of the clean-too
+  // reading (--filter-clean true) are left out.
+  std::vector<ResultRecord> paper_reading;
+  for (const auto& r : results)
+    if (r.method != "dsp" || !r.filter_clean) paper_reading.push_back(r);
+  return check_paper_reading_claims(paper_reading, logs, root, reps, reported);
+}
+
+static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs,
+                                                          const Rng& root, int reps,
+                                                          const std::map<std::string, PaperValue>& reported) {
+  std::vector<ClaimCheck> out;
   const Pair pair = dsp_and_perturbed(results);
   out.push_back(gain_claim(pair, true, root, reps));
   out.push_back(gain_claim(pair, false, root, reps));
@@ -470,6 +486,19 @@ std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, c
                    std::to_string(mr.tasks()) + " cells × " + std::to_string(mr.runs()) + " runs.";
     }
     out.push_back(c);
+  }
+  // A filter that kept (almost) nothing makes its DSP cells the stage-1 policy (or D alone): the
+  // claims that rest on the (25,25) cells say which, with the measured γ.
+  std::vector<ResultRecord> behind;
+  for (const auto& r : results)
+    if (r.method == "dsp" && r.clean == 25 && r.perturbed == 25 && r.mode == "online" &&
+        r.threshold == (trajectory_noise(r.noise) ? "strict" : "mean"))
+      behind.push_back(r);
+  const std::vector<std::string> collapses = filter_collapses(behind);
+  if (!collapses.empty()) {
+    std::string note = " Filter collapses among these cells:";
+    for (const auto& line : collapses) note += " " + line;
+    for (size_t i = 0; i < out.size() && i < 3; ++i) out[i].evidence += note;
   }
   return out;
 }

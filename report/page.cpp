@@ -389,7 +389,9 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
 
   // ---- claims
   const auto claims = check_claims(results, logs, options.seed, options.reps, reported);
-  const auto inconsistencies = paper_inconsistencies(reported);
+  auto inconsistencies = paper_inconsistencies(reported);
+  // Not the paper's, but what its text makes of our runs: a threshold that drops (almost) everything.
+  for (const auto& line : filter_collapses(results)) inconsistencies.push_back("Our runs: " + line);
   std::ostringstream md;
   md << "# Claim check\n\n| claim | data | test and decision rule | verdict | evidence |\n| --- | --- | --- | --- | --- |\n";
   for (const auto& c : claims)

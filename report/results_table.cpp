@@ -156,6 +156,40 @@ bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::strin
           (r.threshold == cell.threshold && r.mode == cell.mode && r.filter_clean == cell.filter_clean));
 }
 
+std::vector<std::string> filter_collapses(const std::vector<ResultRecord>& results) {
+  struct Sums {
+    int runs = 0, kept_n = 0, perturbed_n = 0, gamma_n = 0;
+    double kept = 0, perturbed = 0, gamma = 0;
+  };
+  std::map<std::string, Sums> by_setting;
+  for (const auto& r : results) {
+    if (r.method != "dsp" || !std::isfinite(r.stage2_kept_fraction)) continue;
+    Sums& s = by_setting[r.task + ", " + r.noise + " (" + std::to_string(r.clean) + "," + std::to_string(r.perturbed) +
+                         "), " + r.threshold + ", " + r.mode + (r.filter_clean ? ", D filtered too" : "")];
+    ++s.runs;
+    s.kept += r.stage2_kept_fraction, ++s.kept_n;
+    if (std::isfinite(r.stage2_perturbed_kept_fraction)) s.perturbed += r.stage2_perturbed_kept_fraction, ++s.perturbed_n;
+    if (std::isfinite(r.stage2_threshold)) s.gamma += r.stage2_threshold, ++s.gamma_n;
+  }
+  std::vector<std::string> out;
+  for (const auto& [setting, s] : by_setting) {
+    const double kept = s.kept / s.kept_n, perturbed = s.perturbed_n ? s.perturbed / s.perturbed_n : NAN;
+    const std::string mark = stage2_mark(kept, perturbed);
+    if (mark.empty()) continue;
+    std::ostringstream line;
+    line.setf(std::ios::fixed);
+    line.precision(2);
+    line << "DSP " << setting << ": " << mark << " — over " << s.runs << " run" << (s.runs > 1 ? "s" : "")
+         << " stage 2 kept " << 100 * kept << " % of its samples";
+    if (s.perturbed_n) line << " and " << 100 * perturbed << " % of D̃'s";
+    line.precision(4);
+    if (s.gamma_n) line << "; mean γ " << s.gamma / s.gamma_n;
+    line << ".";
+    out.push_back(line.str());
+  }
+  return out;
+}
+
 std::string stage2_mark(double kept, double perturbed_kept) {
   if (kept < kStage2NoDataBelow) return "stage 2 saw no data";
   if (perturbed_kept < kStage2NoDataBelow) return "the filter kept no perturbed data (DSP trained on D alone)";

@@ -106,6 +106,11 @@ struct AggregatedCell {
 std::string stage2_mark(double kept, double perturbed_kept);
 constexpr double kStage2NoDataBelow = 0.01;
 
+// Every DSP setting (task, noise, mix, threshold, mode, reading) of `results` that earns a
+// stage2_mark, as one sentence each with its runs' mean kept fractions and mean γ: what the claim
+// check and the page's list of findings say about a filter that collapsed.
+std::vector<std::string> filter_collapses(const std::vector<ResultRecord>& results);
+
 // What a cell's bootstrap stream is keyed by: method, noise, mix (threshold and mode for DSP)
 // and the tasks with runs. Labels and table names do not enter it.
 std::string aggregation_identity(const TableCell& cell, const std::vector<std::string>& tasks);

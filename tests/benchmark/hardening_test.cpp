@@ -93,7 +93,7 @@ TEST(Hardening, PageRunsGnuplotWithoutAShellWhateverTheResultsPath) {
   EXPECT_FALSE(fs::exists("PWNED"));
   if (find_program("gnuplot").empty()) GTEST_SKIP() << "no gnuplot here: the figures are not exercised";
   EXPECT_TRUE(contains(r.out, "wrote: " + dir + "/report/figures/demo_counts.png")) << r.out;
-  EXPECT_TRUE(file_exists(dir + "/report/figures/profiles.png")) << r.out;
+  EXPECT_TRUE(file_exists(dir + "/report/figures/profiles_demo_counts.png")) << r.out;  // one profile figure per paper table
 }
 
 // Item 2: artefact names become paths; one that is not a plain name is refused when the grid is
@@ -212,19 +212,20 @@ TEST(Hardening, ADamagedOrMissingFilterLogRecomputesItsCell) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::vector<std::string> logs;
   for (const auto& e : fs::directory_iterator(dir + "/cells"))
-    if (contains(e.path().string(), ".filter.csv")) logs.push_back(e.path().string());
+    if (e.path().string().size() > 11 && e.path().string().substr(e.path().string().size() - 11) == ".filter.csv")
+      logs.push_back(e.path().string());  // not their .meta.json sidecars
   ASSERT_EQ(logs.size(), 2u);  // the DSP cell, two seeds
   const std::vector<std::string> report = {"report", "--grid", kTiny, "--profile", "smoke", "--results", dir, "--only", "curves"};
 
   for (const bool deleted : {false, true}) {
     const std::string text = read_file(logs[0]);
     if (deleted) fs::remove(logs[0]);
-    else write_file_atomically(logs[0], text.substr(0, text.size() - 3) + "9\n");  // one value changed
+    else write_file_atomically(logs[0], text.substr(0, text.size() - 2) + "9\n");  // one value changed, same length
     const auto before = snapshot(dir);
     r = run_dspbench_argv(report);
     EXPECT_EQ(r.exit_code, 2) << r.out;
     EXPECT_TRUE(contains(r.out, logs[0])) << r.out;
-    EXPECT_TRUE(contains(r.out, deleted ? "is missing; rerun dspbench sweep to recompute the cell" : "checksum")) << r.out;
+    EXPECT_TRUE(contains(r.out, deleted ? "is missing; rerun dspbench sweep to recompute the cell" : "is corrupt or changed")) << r.out;
     EXPECT_EQ(snapshot(dir), before) << "the report wrote files before it had checked its inputs";
 
     r = run_dspbench_argv(sweep);

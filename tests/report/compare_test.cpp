@@ -226,7 +226,7 @@ TEST(CompareCommand, ExitsNonZeroOnARegressionOnly) {
   EXPECT_TRUE(named) << out;
   out.clear();
   EXPECT_EQ(run_status("compare --baseline " + base + " --candidate " + same + " --alpha 1.5", out), 2) << out;
-  EXPECT_NE(out.find("--alpha must be in (0, 1), got 1.5"), std::string::npos) << out;
+  EXPECT_NE(out.find("--alpha must be a finite number in [0, 1], got 1.5"), std::string::npos) << out;
   out.clear();
   EXPECT_EQ(run_status("compare --baseline /nonexistent --candidate " + same, out), 2);
   EXPECT_NE(out.find("cannot read results '/nonexistent/results.csv': no such file"), std::string::npos) << out;

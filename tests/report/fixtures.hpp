@@ -40,6 +40,16 @@ inline std::string hash_of(const FakeRow& r) {
                                                       std::to_string(r.clean) + "," + std::to_string(r.perturbed)));
 }
 
+// A filter log whose recall and accuracy rise along stage 2.
+inline void write_fake_filter_log(const std::string& dir, const std::string& hash) {
+  std::ostringstream log;
+  log << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
+  for (int step = 10; step <= 60; step += 10)
+    log << step << ",320,40,30,20," << 0.3 + step / 100.0 << "," << 0.5 + step / 200.0 << ",0.6,0.9,0.01\n";
+  std::filesystem::create_directories(dir + "/cells");
+  file_format::write_sealed(dir + "/cells/" + hash + ".filter.csv", "filter_log", log.str());
+}
+
 // A grid resembling a sweep: BC/DSP on clean data (10..100), DP/DSP at (25,25) under Gaussian
 // and Type 1 noise, offline DSP, six thresholds; `score` gives each run's success rate.
 inline void write_fake_results(const std::string& dir, const std::function<double(const FakeRow&)>& score,
@@ -53,13 +63,7 @@ inline void write_fake_results(const std::string& dir, const std::function<doubl
       r.score = score(r);
       out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
           << r.mode << "," << r.seed << "," << r.score << ",ok,20," << hash_of(r) << ",fake\n";
-      if (r.method == "dsp") {  // every finished DSP run logs its filter (clean data too)
-        std::ostringstream log;
-        log << "step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,precision,kept_fraction,threshold\n";
-        for (int step = 10; step <= 60; step += 10)
-          log << step << ",320,40,30,20," << 0.3 + step / 100.0 << "," << 0.5 + step / 200.0 << ",0.6,0.9,0.01\n";
-        file_format::write_sealed(dir + "/cells/" + hash_of(r) + ".filter.csv", "filter_log", log.str());
-      }
+      if (r.method == "dsp") write_fake_filter_log(dir, hash_of(r));  // a finished DSP run logs its filter
     }
   };
   for (const std::string& task : tasks) {
@@ -125,6 +129,7 @@ inline int write_paper_noise_types(const std::string& dir, const std::string& re
       r.score = value + offset * spread;
       out << r.task << "," << r.method << "," << r.clean << "," << r.perturbed << "," << r.noise << "," << r.threshold << ","
           << r.mode << "," << r.seed << "," << r.score << ",ok,50," << hash_of(r) << ",paper-table\n";
+      if (dsp) write_fake_filter_log(dir, hash_of(r));
     }
     ++cells;
   }

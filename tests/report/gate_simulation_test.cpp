@@ -41,7 +41,7 @@ std::vector<ResultRecord> quick_grid_cells() {
         ResultRecord r;
         r.task = task;
         r.method = c.method;
-        r.noise = c.noise;
+        r.noise = c.noise_of(task);  // PegTransfer's trajectory column is Type 2
         r.clean = c.clean;
         r.perturbed = c.perturbed;
         r.threshold = c.method == "dsp" ? c.threshold : "none";
@@ -64,7 +64,7 @@ std::vector<ResultRecord> quick_grid_cells() {
     }
   for (const std::string task : {"NeedlePick", "BiPegTransfer"})  // the thresholds figure
     for (const std::string noise : {"gaussian", "type1"})
-      for (const std::string thr : {"mean", "strict", "loose", "otsu", "gmm", "kmeans"}) {
+      for (const std::string thr : {"mean", "strict", "strict_var", "loose", "otsu", "gmm", "kmeans"}) {
         ResultRecord r;
         r.task = task;
         r.method = "dsp";
@@ -74,6 +74,18 @@ std::vector<ResultRecord> quick_grid_cells() {
         r.clean = r.perturbed = 25;
         add(r);
       }
+  for (const std::string task : {"NeedleReach", "GauzeRetrieve", "NeedlePick", "PegTransfer", "NeedleRegrasp",
+                                 "BiPegTransfer"})  // strict_readings: strict's second reading (strict is in noise_types)
+    for (const std::string noise : {"type1", "type2", "type3"}) {
+      ResultRecord r;
+      r.task = task;
+      r.method = "dsp";
+      r.noise = noise;
+      r.threshold = "strict_var";
+      r.mode = "online";
+      r.clean = r.perturbed = 25;
+      add(r);
+    }
   return out;
 }
 
@@ -147,7 +159,7 @@ Rates simulate(int seeds, int null_pairs, int power_pairs, uint64_t seed) {
 
 TEST(GateSimulation, QuickGridShapeHasTheCellsOfThePaperGrid) {
   const auto cells = quick_grid_cells();
-  EXPECT_EQ(cells.size(), 229u);  // `dspbench sweep --dry-run --profile quick`: 687 runs of 3 seeds
+  EXPECT_EQ(cells.size(), 248u);  // `dspbench sweep --dry-run --profile quick`: 744 runs of 3 seeds
   std::map<std::string, int> per;
   for (const auto& r : cells)
     for (const auto& a : artefacts_of(r)) ++per[a];
@@ -155,9 +167,10 @@ TEST(GateSimulation, QuickGridShapeHasTheCellsOfThePaperGrid) {
   EXPECT_EQ(per["demo_counts"], 60);
   EXPECT_EQ(per["baselines"], 18);
   EXPECT_EQ(per["needle_reach"], 6);
-  // the thresholds figure's non-default thresholds, DP on clean data (but NeedleReach's, in
-  // needle_reach) and ActiveTrack, which no paper table prints
-  EXPECT_EQ(per["other"], 20 + 9 + 2);
+  // the thresholds figure's non-default thresholds, strict_readings' μ̂ − σ̂² cells, DP on clean data
+  // (but NeedleReach's, in needle_reach) and ActiveTrack, which no paper table prints; the thresholds
+  // figure's two type-1 strict_var cells are strict_readings' too
+  EXPECT_EQ(per["other"], 24 + 17 - 2 + 9 + 2);
 }
 
 // Holm over permutation p-values bounds the rate by 0.05 in theory, and with nearly independent

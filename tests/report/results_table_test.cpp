@@ -139,6 +139,14 @@ TEST(ResultsTable, CellsWhoseStage2KeptAlmostNothingAreMarked) {
   EXPECT_NE(latex.find("$^{\\ddagger}$ stage 2 saw no data: its runs kept under 1\\% of their stage-2 samples."),
             std::string::npos) << latex;
   EXPECT_NE(latex.find("$^{\\dagger}$ the filter kept no perturbed data"), std::string::npos) << latex;
+  // The claim check and the page name each collapse with its kept fractions and γ.
+  const auto collapses = filter_collapses(results);
+  ASSERT_EQ(collapses.size(), 2u);
+  EXPECT_EQ(collapses[0],
+            "DSP NeedleReach, gaussian (25,25), strict, online: the filter kept no perturbed data (DSP trained on D alone) — "
+            "over 3 runs stage 2 kept 51.00 % of its samples and 0.00 % of D̃'s; mean γ -1.1500.");
+  EXPECT_NE(collapses[1].find("strict, online, D filtered too: stage 2 saw no data — over 3 runs stage 2 kept 0.50 %"),
+            std::string::npos) << collapses[1];
   TableContext context;
   context.profile = "test";
   const std::string html = table_html(spec, cells, context);
