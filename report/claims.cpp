@@ -24,7 +24,6 @@ constexpr double kUnbounded = 1e9;
 std::string pct(double g) { return g >= kUnbounded / 2 ? "+inf %" : (g >= 0 ? "+" : "") + fmt(100 * g, 1) + " %"; }
 std::string pct_ci(const IntervalEstimate& e) { return pct(e.point) + " [" + pct(e.low) + ", " + pct(e.high) + "]"; }
 
-bool action_noise(const std::string& n) { return n == "gaussian" || n == "uniform" || n == "poisson"; }
 bool trajectory_noise(const std::string& n) { return n.rfind("type", 0) == 0; }
 
 const std::vector<std::string>& manipulation_tasks() {
@@ -237,6 +236,30 @@ ScoreMatrix matrix_over(const StrataScores& groups, const std::vector<std::strin
   return ScoreMatrix::from_task_columns(cols, strata);
 }
 
+// The methods' scores over the 6 manipulation tasks (one stratum a task) as matrices over the
+// strata they all have; empty, with `c`'s verdict and evidence saying why, when the run set
+// cannot decide (a task missing, or no seed in common).
+std::vector<ScoreMatrix> per_task_matrices(const std::vector<const StrataScores*>& methods, ClaimCheck& c) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> expected;
+  for (const auto& t : manipulation_tasks()) expected.push_back({t, {t}});
+  const Coverage cov = coverage(expected, methods);
+  if (!cov.complete()) {
+    c.verdict = cov.incomplete_verdict();
+    c.evidence = "The run set " + cov.shortfall();
+    return {};
+  }
+  std::vector<ScoreMatrix> out;
+  for (const auto* m : methods) {
+    out.push_back(matrix_over(*m, cov.strata));
+    if (out.back().empty()) {
+      c.verdict = "inconclusive";
+      c.evidence = "the tasks share no seed";
+      return {};
+    }
+  }
+  return out;
+}
+
 static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs,
                                                           const Rng& root, int reps,
                                                           const std::map<std::string, PaperValue>& reported);
@@ -312,18 +335,9 @@ static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<Resu
       return r.method == "dsp" && r.clean == 100 && r.perturbed == 0 && r.mode == "online" && r.threshold == "mean";
     }, task);
     const auto bc = collect(results, [](const ResultRecord& r) { return r.method == "bc" && r.clean == 100 && r.perturbed == 0; }, task);
-    std::vector<std::pair<std::string, std::vector<std::string>>> expected;
-    for (const auto& t : manipulation_tasks()) expected.push_back({t, {t}});
-    const Coverage cov = coverage(expected, {&dsp, &bc});
-    const ScoreMatrix x = cov.complete() ? matrix_over(dsp, cov.strata) : ScoreMatrix{},
-                      y = cov.complete() ? matrix_over(bc, cov.strata) : ScoreMatrix{};
-    if (!cov.complete()) {
-      c.verdict = cov.incomplete_verdict();
-      c.evidence = "The run set " + cov.shortfall();
-    } else if (x.empty() || y.empty()) {
-      c.verdict = "inconclusive";
-      c.evidence = "the tasks share no seed";
-    } else {
+    const auto m = per_task_matrices({&dsp, &bc}, c);
+    if (!m.empty()) {
+      const ScoreMatrix &x = m[0], &y = m[1];
       Rng r = root.child("claim/dsp-vs-bc");
       const auto ci = bootstrap_difference_ci(x, y, kIqm, r, reps);
       c.verdict = difference_verdict(ci);
@@ -377,18 +391,9 @@ static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<Resu
       };
     };
     const auto on = collect(results, pick("online"), task), off = collect(results, pick("offline"), task);
-    std::vector<std::pair<std::string, std::vector<std::string>>> expected;
-    for (const auto& t : manipulation_tasks()) expected.push_back({t, {t}});
-    const Coverage cov = coverage(expected, {&on, &off});
-    const ScoreMatrix x = cov.complete() ? matrix_over(on, cov.strata) : ScoreMatrix{},
-                      y = cov.complete() ? matrix_over(off, cov.strata) : ScoreMatrix{};
-    if (!cov.complete()) {
-      c.verdict = cov.incomplete_verdict();
-      c.evidence = "The run set " + cov.shortfall();
-    } else if (x.empty() || y.empty()) {
-      c.verdict = "inconclusive";
-      c.evidence = "the tasks share no seed";
-    } else {
+    const auto m = per_task_matrices({&on, &off}, c);
+    if (!m.empty()) {
+      const ScoreMatrix &x = m[0], &y = m[1];
       Rng r1 = root.child("claim/online/diff"), r2 = root.child("claim/online/poi");
       const auto diff = bootstrap_difference_ci(x, y, kIqm, r1, reps);
       const auto poi = probability_of_improvement_ci(x, y, r2, 2000);
@@ -412,19 +417,9 @@ static std::vector<ClaimCheck> check_paper_reading_claims(const std::vector<Resu
       };
     };
     const auto g10 = collect(results, pick(10), task), g75 = collect(results, pick(75), task), g100 = collect(results, pick(100), task);
-    std::vector<std::pair<std::string, std::vector<std::string>>> expected;
-    for (const auto& t : manipulation_tasks()) expected.push_back({t, {t}});
-    const Coverage cov = coverage(expected, {&g10, &g75, &g100});
-    const ScoreMatrix m10 = cov.complete() ? matrix_over(g10, cov.strata) : ScoreMatrix{},
-                      m75 = cov.complete() ? matrix_over(g75, cov.strata) : ScoreMatrix{},
-                      m100 = cov.complete() ? matrix_over(g100, cov.strata) : ScoreMatrix{};
-    if (!cov.complete()) {
-      c.verdict = cov.incomplete_verdict();
-      c.evidence = "The run set " + cov.shortfall();
-    } else if (m10.empty() || m75.empty() || m100.empty()) {
-      c.verdict = "inconclusive";
-      c.evidence = "the tasks share no seed";
-    } else {
+    const auto m = per_task_matrices({&g10, &g75, &g100}, c);
+    if (!m.empty()) {
+      const ScoreMatrix &m10 = m[0], &m75 = m[1], &m100 = m[2];
       Rng r1 = root.child("claim/saturation/100-75"), r2 = root.child("claim/saturation/75-10");
       const auto late = bootstrap_difference_ci(m100, m75, kIqm, r1, reps);
       const auto early = bootstrap_difference_ci(m75, m10, kIqm, r2, reps);

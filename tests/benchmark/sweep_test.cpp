@@ -152,7 +152,9 @@ TEST(Grid, TrajectoryCellsTakeTheirTypePerTask) {
       const auto& by_task = report::trajectory_noise_by_task();
       const auto it = by_task.find(cell.config.task);
       EXPECT_EQ(cell.config.noise, it == by_task.end() ? "type1" : it->second) << name << " " << cell.config.task;
-      if (cell.config.task == "PegTransfer") EXPECT_EQ(cell.config.noise, "type2");
+      if (cell.config.task == "PegTransfer") {
+        EXPECT_EQ(cell.config.noise, "type2");
+      }
       EXPECT_NE(cell.paper_key.find("|Trajectory/"), std::string::npos) << cell.paper_key;
     }
     EXPECT_GT(trajectory_cells, 0) << name;
