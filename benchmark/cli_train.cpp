@@ -66,11 +66,9 @@ Subcommand add_train(CLI::App& app) {
             const CellRun run = run_cell(a->cell, profile, a->threads, given.get());
             // One unit, the row last: a result file implies its log, and a full disk leaves neither.
             std::vector<std::pair<std::string, std::string>> files;
-            auto add = [&](const std::string& path, const char* kind, const std::string& body) {
-              for (auto& f : file_format::sealed_files(path, kind, body)) files.push_back(std::move(f));
-            };
-            if (!run.filter_log.empty()) add(a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
-            add(a->out, "results", to_csv({run.row}));
+            if (!run.filter_log.empty())
+              file_format::add_sealed_files(files, a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
+            file_format::add_sealed_files(files, a->out, "results", to_csv({run.row}));
             write_files_atomically(files);
             const std::string status = run.row.get("status") == "ok"
                                            ? std::string("ok")

@@ -27,11 +27,6 @@ namespace dspbench {
 
 namespace {
 
-// A file to write, as write_sealed would write it (a .csv's sidecar first).
-void add_sealed(RenderedFiles& files, const std::string& path, const std::string& kind, const std::string& body) {
-  for (auto& f : file_format::sealed_files(path, kind, body)) files.push_back(std::move(f));
-}
-
 std::string cell_label(const CellConfig& c) {
   std::string label;
   for (const auto& [k, v] : c.identity()) label += (label.empty() ? "" : " ") + k + "=" + v;
@@ -250,9 +245,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       const std::string row_path = cell_dir + "/" + cell.key + ".csv";
       std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
-        for (auto& f : file_format::sealed_files(filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log)))
-          files.push_back(std::move(f));
-      for (auto& f : file_format::sealed_files(row_path, "cell", to_csv({run.row}))) files.push_back(std::move(f));
+        file_format::add_sealed_files(files, filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log));
+      file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
@@ -426,7 +420,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   }
   const std::string dir = results_dir + "/artefacts";
   RenderedFiles rendered;
-  add_sealed(rendered, dir + "/" + artefact.name + ".csv", "artefact", out.str());
+  file_format::add_sealed_files(rendered, dir + "/" + artefact.name + ".csv", "artefact", out.str());
 
   // A figure's data: the filter log of every finished DSP cell × seed, long format. A finished
   // row whose log is gone is an error, not a row silently left out of the figure.
@@ -457,7 +451,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
       }
     }
     const std::string path = dir + "/" + artefact.name + ".data.csv";
-    add_sealed(rendered, path, "artefact", data.str());
+    file_format::add_sealed_files(rendered, path, "artefact", data.str());
   }
   return rendered;
 }
@@ -475,8 +469,8 @@ RenderedFiles render_tables(const std::string& results_dir, const std::string& p
   for (const auto& spec : {report::needle_reach_table()}) {
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
     const std::string csv = table_dir + "/" + spec.name + ".csv", tex = table_dir + "/" + spec.name + ".tex";
-    add_sealed(rendered, csv, "table", report::table_csv(cells));
-    add_sealed(rendered, tex, "table", report::table_latex(spec, cells, profile_name));
+    file_format::add_sealed_files(rendered, csv, "table", report::table_csv(cells));
+    file_format::add_sealed_files(rendered, tex, "table", report::table_latex(spec, cells, profile_name));
   }
   return rendered;
 }

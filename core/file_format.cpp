@@ -160,14 +160,20 @@ std::string sidecar_text(const std::string& kind, const std::string& body) {
   return j.dump(2) + "\n";
 }
 
-std::vector<std::pair<std::string, std::string>> sealed_files(const std::string& path, const std::string& kind,
-                                                              const std::string& body) {
-  if (!uses_sidecar(path)) return {{path, seal(kind, body, path)}};
-  return {{sidecar_path(path), sidecar_text(kind, body)}, {path, body}};
+void add_sealed_files(std::vector<std::pair<std::string, std::string>>& files, const std::string& path,
+                      const std::string& kind, const std::string& body) {
+  if (!uses_sidecar(path)) {
+    files.emplace_back(path, seal(kind, body, path));
+    return;
+  }
+  files.emplace_back(sidecar_path(path), sidecar_text(kind, body));
+  files.emplace_back(path, body);
 }
 
 void write_sealed(const std::string& path, const std::string& kind, const std::string& body) {
-  for (const auto& [file, text] : sealed_files(path, kind, body)) write_file_atomically(file, text);
+  std::vector<std::pair<std::string, std::string>> files;
+  add_sealed_files(files, path, kind, body);
+  for (const auto& [file, text] : files) write_file_atomically(file, text);
 }
 
 bool looks_sealed(const std::string& text) {

@@ -47,11 +47,11 @@ std::string seal(const std::string& kind, const std::string& body, const std::st
 // written (an interrupted rewrite leaves a pair whose checksums disagree, which reading reports).
 void write_sealed(const std::string& path, const std::string& kind, const std::string& body);
 
-// The files write_sealed writes, in its order, as (path, text): the sidecar then the plain CSV,
-// or the one seal()ed file. For writers that write several files as one unit
+// Appends to `files` what write_sealed writes, in its order, as (path, text): the sidecar then the
+// plain CSV, or the one seal()ed file. For writers that write several files as one unit
 // (write_files_atomically) or render everything before writing anything.
-std::vector<std::pair<std::string, std::string>> sealed_files(const std::string& path, const std::string& kind,
-                                                              const std::string& body);
+void add_sealed_files(std::vector<std::pair<std::string, std::string>>& files, const std::string& path,
+                      const std::string& kind, const std::string& body);
 // True for the files whose record is a sidecar (.csv).
 bool uses_sidecar(const std::string& path);
 // `path` + ".meta.json".

@@ -16,12 +16,15 @@ FilterDecision filter_samples(const thresholds::ThresholdEntry& threshold, const
                               std::vector<double>& scratch) {
   DSP_DEMAND(droppable.size() == errors.size(), "filter_samples: " << errors.size() << " errors but "
                                                                    << droppable.size() << " droppable flags");
-  scratch.assign(errors.begin(), errors.end());
-  if (threshold.log_space)
+  FilterDecision d;
+  if (threshold.log_space) {
+    scratch.assign(errors.begin(), errors.end());
     for (double& e : scratch)
       if (!(e > 0)) e = std::isfinite(e) ? 1e-300 : e;
-  FilterDecision d;
-  d.gamma = thresholds::compute_threshold(threshold.name, scratch);
+    d.gamma = thresholds::compute_threshold(threshold.name, scratch);
+  } else {
+    d.gamma = thresholds::compute_threshold(threshold.name, errors);
+  }
   weights.resize(errors.size());
   for (size_t i = 0; i < errors.size(); ++i) {
     const bool drop = droppable[i] && !thresholds::keeps(errors[i], d.gamma);

@@ -24,7 +24,7 @@ struct FilterDecision {
 // γ over `errors` (log-space thresholds get a zero error floored to the smallest positive
 // double first, so it still counts as the best-kept sample); weight[i] = 0 where droppable[i] and
 // δᵢ > γ, 1 elsewhere (the loss weight of DiffusionModel::train_step). `scratch` holds the floored
-// copy; sized on first use, then reused, so a training loop allocates nothing.
+// copy (log-space thresholds only); sized on first use, then reused, so a training loop allocates nothing.
 FilterDecision filter_samples(const thresholds::ThresholdEntry& threshold, const std::vector<double>& errors,
                               const std::vector<uint8_t>& droppable, std::vector<float>& weights,
                               std::vector<double>& scratch);
