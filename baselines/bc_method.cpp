@@ -19,7 +19,7 @@ using baselines::BcOptions;
 
 class BcPolicy : public Policy {
  public:
-  BcPolicy(std::unique_ptr<BcModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
+  BcPolicy(std::shared_ptr<BcModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
       : model_(std::move(model)), in_(std::move(in)), out_(std::move(out)) {}
   void act(const MatRM& inputs, MatRM& actions, Rng&) override {
     scratch_ = inputs;
@@ -29,7 +29,7 @@ class BcPolicy : public Policy {
   }
 
  private:
-  std::unique_ptr<BcModel> model_;
+  std::shared_ptr<BcModel> model_;  // shared: a checkpoint evaluates the model mid-training
   MinMaxNormalizer in_, out_;
   MatRM scratch_;
 };
@@ -37,10 +37,10 @@ class BcPolicy : public Policy {
 class BehaviourCloning : public Method {
  public:
   std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
-                                const TrainOptions&, Rng& rng, TrainOutcome& outcome) override {
+                                const TrainOptions& train, Rng& rng, TrainOutcome& outcome) override {
     const Dataset mix = clean.concatenated(perturbed);
     DSP_DEMAND(mix.size() > 0, "bc: no training data (clean and perturbed sets are both empty)");
-    const NormalizedDataset data = NormalizedDataset::fit(mix);
+    const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
 
     BcOptions options;
     options.obs_dim = mix.input_dim();
@@ -48,11 +48,12 @@ class BehaviourCloning : public Method {
     options.hidden_dim = profile.hidden_dim;
     options.lr = static_cast<float>(profile.bc_lr);
     for (const auto& [k, v] : baselines::option_pairs(options)) outcome.options.emplace_back("bc." + k, v);
-    outcome.options.emplace_back("normalization", "minmax[-1,1] fitted on D+D~ (inputs and actions)");
+    outcome.options.emplace_back("normalization", profile.normalization().describe());
     outcome.options.emplace_back("batching", "uniform with replacement");
 
     Rng init_rng = rng.child("init");
-    auto model = std::make_unique<BcModel>(options, profile.batch_size, init_rng);
+    auto model = std::make_shared<BcModel>(options, profile.batch_size, init_rng);
+    BcPolicy checkpoint_policy(model, data.input_norm, data.action_norm);
     BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
     Rng train_rng = rng.child("train");
     const int fault_loss = fault_step("bc.loss"), fault_weights = fault_step("bc.weights");
@@ -73,8 +74,12 @@ class BehaviourCloning : public Method {
         outcome.divergence_cause = bad_loss ? "non-finite loss" : "non-finite weights";
         break;
       }
+      if (train.checkpoints.due(s + 1) && !train.checkpoints.at(s + 1, checkpoint_policy)) {
+        outcome.stopped_early = true;
+        break;
+      }
     }
-    return std::make_unique<BcPolicy>(std::move(model), data.input_norm, data.action_norm);
+    return std::make_unique<BcPolicy>(model, data.input_norm, data.action_norm);
   }
 };
 

@@ -1,6 +1,7 @@
 #include "benchmark/cell.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -113,12 +114,33 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   train_options.threshold = config.threshold;
   train_options.mode = config.mode;
   train_options.filter_clean = config.filter_clean;
+  // Success along training: the same scenes and the same policy stream as the final evaluation,
+  // so a checkpoint at the last step is the final evaluation.
+  const MethodEntry& method = find_method(config.method);
+  std::vector<CurvePoint> curve;
+  EvalResult last_checkpoint;
+  train_options.checkpoints.every = profile.eval_every;
+  train_options.checkpoints.at = [&](int step, Policy& current) {
+    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
+    last_checkpoint = evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng);
+    CurvePoint p;
+    p.step = step;
+    p.episodes = last_checkpoint.episodes;
+    p.successes = last_checkpoint.successes;
+    p.non_finite_episodes = last_checkpoint.non_finite_episodes;
+    p.mean_return = last_checkpoint.mean_return;
+    p.non_finite_action_step = last_checkpoint.non_finite_action_step;
+    curve.push_back(p);
+    return !(profile.curve_stop_flat > 0 && curve_is_flat(curve, profile.curve_stop_flat, method.planned_steps(profile)));
+  };
   Rng method_rng(derive_seed(config.seed, "method"));
   TrainOutcome outcome;
-  auto policy = make_method(config.method)->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
+  auto policy = method.factory()->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
 
   EvalResult eval;
-  if (!outcome.diverged) {
+  if (!outcome.diverged && !curve.empty() && curve.back().step == outcome.steps) {
+    eval = last_checkpoint;
+  } else if (!outcome.diverged) {
     Rng policy_rng(derive_seed(config.seed, "eval.policy"));
     eval = evaluate_policy(config.task, *policy, profile.eval_episodes, config.seed, threads, policy_rng);
   }
@@ -143,6 +165,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("mean_return", fixed(eval.mean_return, 4));
   c.emplace_back("final_loss", fixed(outcome.final_loss, 6));
   c.emplace_back("train_steps", std::to_string(outcome.steps));
+  c.emplace_back("stopped_early", outcome.stopped_early ? "flat curve" : "");
   const bool filtered = outcome.has_filter && !outcome.filter_log.empty();
   const FilterMetrics& f = outcome.final_filter;
   c.emplace_back("filter_recall", filtered ? fixed(f.recall, 4) : "");
@@ -178,7 +201,28 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   for (const auto& kv : build_provenance()) c.push_back(kv);
   c.emplace_back("format", kResultFormat);
   run.filter_log = outcome.filter_log;
+  run.curve = std::move(curve);
   return run;
+}
+
+bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int planned_steps) {
+  if (curve.size() < 3 || 2L * curve.back().step <= planned_steps) return false;
+  double low = 1, high = 0;
+  for (size_t i = curve.size() - 3; i < curve.size(); ++i) {
+    low = std::min(low, curve[i].success_rate());
+    high = std::max(high, curve[i].success_rate());
+  }
+  return high - low <= tolerance + 1e-12;
+}
+
+std::string curve_csv(const std::vector<CurvePoint>& curve) {
+  std::ostringstream out;
+  out << "step,episodes,successes,success_rate,mean_return,non_finite_episodes,non_finite_action_step\n";
+  for (const auto& p : curve)
+    out << p.step << "," << p.episodes << "," << p.successes << "," << fixed(p.success_rate(), 4) << ","
+        << fixed(p.mean_return, 4) << "," << p.non_finite_episodes << ","
+        << (p.non_finite_action_step > 0 ? std::to_string(p.non_finite_action_step) : "") << "\n";
+  return out.str();
 }
 
 std::string csv_escape(const std::string& field) {

@@ -34,10 +34,27 @@ struct ResultRow {
   std::string get(const std::string& name) const;
 };
 
+// One checkpoint of success along training (Profile::eval_every).
+struct CurvePoint {
+  int step = 0;
+  int episodes = 0;
+  int successes = 0;
+  int non_finite_episodes = 0;
+  double mean_return = 0;
+  int non_finite_action_step = -1;  // the policy returned NaN/Inf: the point is scored 0
+  double success_rate() const { return non_finite_action_step > 0 || !episodes ? 0.0 : double(successes) / episodes; }
+};
+
 struct CellRun {
   ResultRow row;
   std::vector<FilterMetrics> filter_log;
+  std::vector<CurvePoint> curve;  // empty unless the profile's eval_every is set
 };
+
+// Whether the last three checkpoints lie within `tolerance` of each other, past half of the
+// `planned` schedule (a curve at 0 early in training is not a plateau; for DSP, half is the end
+// of stage 1).
+bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int planned_steps);
 
 // A pure function of (config, profile, code version), apart from the wall_seconds column.
 // A diverging run is returned as a row with status "failed" and the cause, never dropped.
@@ -50,6 +67,7 @@ std::string cell_key(const CellConfig& config, const Profile& profile);
 
 std::string to_csv(const std::vector<ResultRow>& rows);
 std::string filter_log_csv(const std::vector<FilterMetrics>& log);
+std::string curve_csv(const std::vector<CurvePoint>& curve);
 std::string csv_escape(const std::string& field);
 
 }  // namespace dspbench

@@ -42,11 +42,12 @@ Subcommand add_train(CLI::App& app) {
   sub->add_option("--dataset", a->dataset,
                   "Train on the first --clean / --perturbed episodes of this file (written by `dspbench expert "
                   "--save`) instead of generating them; its task, noise and perturb share must match");
-  sub->add_flag("--force", a->force, "Replace --out (and its .filter.csv) even when it is not a dspbench result file");
+  sub->add_flag("--force", a->force, "Replace --out (and its .filter.csv and .curve.csv) even when it is not a dspbench result file");
   return {sub, [a] {
             // Before anything else: a bad --out must not cost a training run.
             demand_output_path("--out", a->out, "results", a->force, {a->dataset});
             demand_output_path("--out", a->out + ".filter.csv", "filter_log", a->force, {a->dataset});
+            demand_output_path("--out", a->out + ".curve.csv", "curve", a->force, {a->dataset});
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
             std::unique_ptr<DemoSet> given;
@@ -68,6 +69,8 @@ Subcommand add_train(CLI::App& app) {
             std::vector<std::pair<std::string, std::string>> files;
             if (!run.filter_log.empty())
               file_format::add_sealed_files(files, a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
+            if (!run.curve.empty())
+              file_format::add_sealed_files(files, a->out + ".curve.csv", "curve", curve_csv(run.curve));
             file_format::add_sealed_files(files, a->out, "results", to_csv({run.row}));
             write_files_atomically(files);
             const std::string status = run.row.get("status") == "ok"

@@ -76,9 +76,8 @@ std::string capitalised(std::string s) {
 }
 
 std::string default_label(const CellConfig& c) {
-  if (c.method == "bc") return "BC";
-  if (c.method == "dp") return c.perturbed > 0 ? "Perturbed" : "DP";
-  return "DSP";
+  if (c.method == "dp" && c.perturbed > 0) return "Perturbed";
+  return find_method(c.method).label;
 }
 
 // Everything that makes two declared cells the same run (the seed comes later).
@@ -443,8 +442,8 @@ double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
   if (c.method == "bc") {
     train = p.bc_steps * cost::kBcStep * scale;
     inference_per_call = cost::kBcStep / 3 * width * eval_share;  // forward only
-  } else if (c.method == "dp") {
-    train = p.dp_steps * cost::kDiffusionStep * scale;
+  } else if (c.method != "dsp") {  // the diffusion policy on a set (dp and the filter's bounds)
+    train = find_method(c.method).planned_steps(p) * cost::kDiffusionStep * scale;
     inference_per_call = cost::kSamplePass * width * eval_share;
   } else {
     // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
@@ -455,7 +454,9 @@ double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
   }
   const double env = cost::env_step(c.task);
   const double demos = (1.2 * c.clean + c.perturbed) * horizon * env;  // ~1.2 tries per kept clean episode
-  const double eval = p.eval_episodes * horizon * env + horizon * inference_per_call;
+  // With eval_every, one evaluation per checkpoint besides the final one.
+  const int checkpoints = p.eval_every > 0 ? find_method(c.method).planned_steps(p) / p.eval_every : 0;
+  const double eval = (1 + checkpoints) * (p.eval_episodes * horizon * env + horizon * inference_per_call);
   return cost::kCellOverhead + train + demos + eval;
 }
 

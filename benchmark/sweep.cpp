@@ -118,16 +118,27 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   if (column_of(header, row, "config_hash") != key) return false;
   // A cell is one unit with its filter log: a row that logged its filter (filter_recall is set)
   // without a readable, intact log is not finished.
-  if (!column_of(header, row, "filter_recall").empty()) {
-    const std::string log = filter_log_path(path);
-    if (!file_exists(log)) return false;
+  // So is a row whose profile evaluated along training (profile.eval_every) without its curve.
+  auto intact = [](const std::string& file, const char* kind) {
+    if (!file_exists(file)) return false;
     try {
-      file_format::read_sealed(log, "filter_log");
+      file_format::read_sealed(file, kind);
     } catch (const Error&) {
       return false;
     }
-  }
+    return true;
+  };
+  if (!column_of(header, row, "filter_recall").empty() && !intact(filter_log_path(path), "filter_log")) return false;
+  const std::string every = column_of(header, row, "profile.eval_every");
+  if (!every.empty() && every != "0" && column_of(header, row, "status") == "ok" &&
+      !intact(curve_path(path), "curve"))
+    return false;
   return true;
+}
+
+std::string curve_path(const std::string& cell_path) {
+  const std::string log = filter_log_path(cell_path);
+  return log.substr(0, log.size() - std::string(".filter.csv").size()) + ".curve.csv";
 }
 
 std::string filter_log_path(const std::string& cell_path) {
@@ -246,6 +257,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
         file_format::add_sealed_files(files, filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log));
+      if (!run.curve.empty())
+        file_format::add_sealed_files(files, curve_path(row_path), "curve", curve_csv(run.curve));
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");

@@ -40,6 +40,8 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
 std::string cell_file_text(const ResultRow& row);
 // results/cells/<key>.csv → results/cells/<key>.filter.csv
 std::string filter_log_path(const std::string& cell_path);
+// <cell>.curve.csv: success along training of a profile with eval_every.
+std::string curve_path(const std::string& cell_path);
 
 // Runs every runnable cell of `cells` not yet cached, keeps going past failures, then writes
 // results_dir/results.csv: every finished row whose key is in `grid_keys`, sorted by key —

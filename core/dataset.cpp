@@ -1,6 +1,7 @@
 #include "core/dataset.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 #include "core/error.hpp"
 
@@ -51,19 +52,29 @@ Dataset Dataset::concatenated(const Dataset& other) const {
   return out;
 }
 
-MinMaxNormalizer MinMaxNormalizer::fit(const MatRM& data) {
+MinMaxNormalizer MinMaxNormalizer::fit(const MatRM& data, double range_floor, double clip) {
   DSP_DEMAND(data.rows() > 0, "cannot fit a normalizer on an empty dataset");
+  DSP_DEMAND(range_floor >= 0 && clip >= 0, "normalizer: the range floor and the clip must not be negative");
   MinMaxNormalizer n;
   n.low = data.colwise().minCoeff().transpose();
   n.range = (data.colwise().maxCoeff().transpose() - n.low);
-  for (int j = 0; j < n.range.size(); ++j)
-    if (n.range[j] < 1e-6f) n.range[j] = 1.0f;
+  const float floor = static_cast<float>(range_floor);
+  for (int j = 0; j < n.range.size(); ++j) {
+    if (floor > 0 && n.range[j] < floor) {
+      n.low[j] += 0.5f * (n.range[j] - floor);  // centred: the column's midpoint maps to 0
+      n.range[j] = floor;
+    } else if (floor == 0 && n.range[j] < 1e-6f) {
+      n.range[j] = 1.0f;
+    }
+  }
+  n.clip = static_cast<float>(clip);
   return n;
 }
 
 void MinMaxNormalizer::normalize(MatRM& data) const {
   for (int i = 0; i < data.rows(); ++i)
     data.row(i) = (2.0f * (data.row(i) - low.transpose()).array() / range.transpose().array() - 1.0f).matrix();
+  if (clip > 0) data = data.cwiseMax(-clip).cwiseMin(clip);
 }
 
 void MinMaxNormalizer::unnormalize(MatRM& data) const {
@@ -71,9 +82,20 @@ void MinMaxNormalizer::unnormalize(MatRM& data) const {
     data.row(i) = ((data.row(i).array() + 1.0f) * 0.5f * range.transpose().array() + low.transpose().array()).matrix();
 }
 
-NormalizedDataset NormalizedDataset::fit(const Dataset& data) {
+std::string NormalizationOptions::describe() const {
+  std::ostringstream out;
+  out << "minmax[-1,1] fitted on the training set; inputs: ";
+  if (input_range_floor > 0) out << "range floor " << input_range_floor << " (raw units, centred)";
+  else out << "range<1e-6 -> 1";
+  if (input_clip > 0) out << ", clipped to +-" << input_clip;
+  else out << ", not clipped";
+  out << "; actions: range<1e-6 -> 1, not clipped";
+  return out.str();
+}
+
+NormalizedDataset NormalizedDataset::fit(const Dataset& data, const NormalizationOptions& options) {
   NormalizedDataset n;
-  n.input_norm = MinMaxNormalizer::fit(data.inputs);
+  n.input_norm = MinMaxNormalizer::fit(data.inputs, options.input_range_floor, options.input_clip);
   n.action_norm = MinMaxNormalizer::fit(data.actions);
   n.inputs = n.input_norm.normalized(data.inputs);
   n.actions = n.action_norm.normalized(data.actions);

@@ -29,13 +29,19 @@ struct Dataset {
   Dataset concatenated(const Dataset& other) const;
 };
 
-// Per-dimension min-max map to [−1, 1] (CleanDiffuser's idiom). Dimensions whose range is
-// below 1e-6 get range 1, so a constant dimension maps to −1 and stays finite.
+// Per-dimension min-max map to [−1, 1] (CleanDiffuser's idiom).
+// With range_floor > 0, a column whose range is below the floor gets the floor as its range,
+// centred on the column's midpoint: near-constant inputs (the end-effector roll and pitch of
+// the yaw-mode PSM tasks vary only by motor-lag jitter, ~1e-4 rad) stay near 0 instead of being
+// stretched to [−1, 1] (×10⁴), where a state a little off the demonstrations lands far outside
+// the training range. With range_floor = 0 (the first releases' rule), only a range below 1e-6
+// is replaced, by 1. clip > 0 clips normalised values to [−clip, clip] (0: no clip).
 struct MinMaxNormalizer {
   VecF low;
   VecF range;
+  float clip = 0;
 
-  static MinMaxNormalizer fit(const MatRM& data);
+  static MinMaxNormalizer fit(const MatRM& data, double range_floor = 0, double clip = 0);
   void normalize(MatRM& data) const;
   void unnormalize(MatRM& data) const;
   MatRM normalized(const MatRM& data) const {
@@ -45,6 +51,17 @@ struct MinMaxNormalizer {
   }
 };
 
+// How a method maps its inputs (observation ⊕ goal) to the network's units. The floor is in the
+// inputs' raw units, which are SurRoL's: lengths in its scaled world (×5, so 0.01 is 2 mm) and
+// angles in radians (0.01 rad is 0.57°). Actions keep the range < 1e-6 → 1 rule and no clip:
+// every action column spans at least 0.4 in the demonstrations.
+struct NormalizationOptions {
+  double input_range_floor = 0.01;
+  double input_clip = 1.5;  // normalised inputs in [−1.5, 1.5]: a quarter of the range beyond the data
+  // For the result row's method_options.
+  std::string describe() const;
+};
+
 // A dataset mapped to the network's units, with the maps to go back. Fitted once on
 // everything a method is given (D ∪ D̃).
 struct NormalizedDataset {
@@ -52,7 +69,7 @@ struct NormalizedDataset {
   MatRM inputs, actions;
   std::vector<uint8_t> perturbed, from_perturbed;
 
-  static NormalizedDataset fit(const Dataset& data);
+  static NormalizedDataset fit(const Dataset& data, const NormalizationOptions& options = {});
 };
 
 }  // namespace dspbench

@@ -1,6 +1,7 @@
 // dataset → method (trainer) → policy: the interface every learning method implements.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +14,16 @@
 namespace dspbench {
 
 class Rng;
+class Policy;
+
+// Success along training: a method calls `at(step, policy)` after every `every`-th training
+// step (counted over all its stages) with its current policy, and stops training when it
+// returns false. Evaluating must not touch the training's state or random streams.
+struct Checkpoints {
+  int every = 0;  // 0: none
+  std::function<bool(int step, Policy& policy)> at;
+  bool due(int step) const { return every > 0 && at && step % every == 0; }
+};
 
 // Choices a cell makes beyond the profile (the filter of DSP; ignored by the baselines).
 struct TrainOptions {
@@ -23,6 +34,7 @@ struct TrainOptions {
   // D̃ scored once (offline), so the default is false: only D̃ is filtered. True is the other
   // reading (every sample of the mixed batch, or D ∪ D̃ offline, can be dropped).
   bool filter_clean = false;
+  Checkpoints checkpoints;
 };
 
 // Filter quality over a window of stage-2 steps (or the single offline pass).
@@ -61,6 +73,7 @@ struct TrainOutcome {
   Stage2Summary stage2;                    // DSP only
   double final_loss = 0;
   int steps = 0;
+  bool stopped_early = false;              // a checkpoint hook ended training (a flat curve)
   bool diverged = false;                   // NaN/Inf in loss or weights
   int diverged_at_step = -1;
   std::string divergence_cause;
@@ -85,7 +98,12 @@ struct MethodEntry {
   std::string name;
   std::string description;
   std::unique_ptr<Method> (*factory)();
+  int (*planned_steps)(const Profile&);  // training steps of the profile's schedule
+  std::string label;                     // its column in tables (the grid says "Perturbed" for dp on a mix)
 };
+
+// The entry of `name`; throws Error naming the unknown method and suggesting the nearest name.
+const MethodEntry& find_method(const std::string& name);
 
 const std::vector<MethodEntry>& method_registry();
 // Throws Error naming the unknown method and suggesting the nearest name.

@@ -34,6 +34,7 @@ struct IntegerKey {
   const char* key;
   int Profile::* field;
   int64_t max;
+  int64_t min = 1;
 };
 constexpr int64_t kMaxSteps = 100000000;  // 1000 × the paper's 100k
 const IntegerKey kIntegerKeys[] = {
@@ -43,6 +44,7 @@ const IntegerKey kIntegerKeys[] = {
     {"dsp_stage2_steps", &Profile::dsp_stage2_steps, kMaxSteps},
     {"filter_log_every", &Profile::filter_log_every, kMaxSteps},
     {"hidden_dim", &Profile::hidden_dim, 2048},          {"emb_dim", &Profile::emb_dim, 2048},
+    {"eval_every", &Profile::eval_every, kMaxSteps, 0},
 };
 
 void read_integer(const toml::table& table, const std::string& source, const IntegerKey& k, Profile& p) {
@@ -53,8 +55,8 @@ void read_integer(const toml::table& table, const std::string& source, const Int
   const auto* integer = node->as_integer();
   DSP_DEMAND(integer != nullptr, toml_line(source, *node) << ": '" << k.key << "' must be an integer, got " << toml_type_name(*node));
   const int64_t value = integer->get();
-  DSP_DEMAND(value >= 1 && value <= k.max,
-             toml_line(source, *node) << ": '" << k.key << "' must be an integer in [1, " << k.max << "], got " << value);
+  DSP_DEMAND(value >= k.min && value <= k.max, toml_line(source, *node) << ": '" << k.key << "' must be an integer in ["
+                                                                      << k.min << ", " << k.max << "], got " << value);
   p.*k.field = static_cast<int>(value);
 }
 
@@ -97,7 +99,11 @@ KeyValues Profile::describe() const {
           {"profile.emb_dim", std::to_string(emb_dim)},
           {"profile.schedule", schedule},
           {"profile.ema_rate", format_double(ema_rate)},
-          {"profile.bc_lr", format_double(bc_lr)}};
+          {"profile.bc_lr", format_double(bc_lr)},
+          {"profile.input_range_floor", format_double(input_range_floor)},
+          {"profile.input_clip", format_double(input_clip)},
+          {"profile.eval_every", std::to_string(eval_every)},
+          {"profile.curve_stop_flat", format_double(curve_stop_flat)}};
 }
 
 Profile parse_profile(const std::string& toml_text, const std::string& source) {
@@ -112,7 +118,8 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   static const std::set<std::string> known = {
       "name", "description", "seeds", "eval_episodes", "batch_size", "bc_steps", "dp_steps",
       "dsp_stage1_steps", "dsp_stage2_steps", "filter_log_every", "perturb_share", "hidden_dim",
-      "emb_dim", "schedule", "ema_rate", "bc_lr"};
+      "emb_dim", "schedule", "ema_rate", "bc_lr", "input_range_floor", "input_clip", "eval_every",
+      "curve_stop_flat"};
   for (const auto& [key, node] : table) {
     DSP_DEMAND(known.count(std::string(key.str())), source << ":" << node.source().begin.line
                                                              << ": unknown profile key '" << key.str() << "'");
@@ -143,6 +150,14 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   read_real(table, source, "ema_rate", 0.0, 1.0, p.ema_rate);
   DSP_DEMAND(p.ema_rate < 1.0, toml_line(source, *table.get("ema_rate")) << ": 'ema_rate' must be below 1, got " << p.ema_rate);
   read_real(table, source, "bc_lr", 0.0, 1.0, p.bc_lr);
+  read_real(table, source, "input_range_floor", 0.0, 1000.0, p.input_range_floor);
+  read_real(table, source, "input_clip", 0.0, 1e6, p.input_clip);
+  DSP_DEMAND(p.input_clip == 0 || p.input_clip >= 1,
+             toml_line(source, *table.get("input_clip")) << ": 'input_clip' must be 0 (no clip) or at least 1 (the data's "
+                                                         "own range), got " << format_double(p.input_clip));
+  read_real(table, source, "curve_stop_flat", 0.0, 1.0, p.curve_stop_flat);
+  DSP_DEMAND(p.curve_stop_flat == 0 || p.eval_every > 0,
+             toml_line(source, *table.get("curve_stop_flat")) << ": 'curve_stop_flat' needs 'eval_every' (the checkpoints it reads)");
   constexpr int64_t kMaxFilterRows = 1000000;  // stage-2 steps / filter_log_every rows are kept in memory
   DSP_DEMAND(p.dsp_stage2_steps / p.filter_log_every <= kMaxFilterRows,
              source << ": 'dsp_stage2_steps' / 'filter_log_every' = " << p.dsp_stage2_steps / p.filter_log_every

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/dataset.hpp"
 #include "core/provenance.hpp"
 
 namespace dspbench {
@@ -27,7 +28,18 @@ struct Profile {
   std::string schedule = "cosine";  // CleanDiffuser's default VP schedule
   double ema_rate = 0.995;          // CleanDiffuser's default
   double bc_lr = 1e-3;
+  // Inputs' normaliser (core/dataset.hpp): range floor in raw units, clip of normalised values.
+  double input_range_floor = 0.01;
+  double input_clip = 1.5;
+  // Success along training: every `eval_every` training steps (counted over all stages) the
+  // current policy (EMA weights for the diffusion methods) is evaluated on the same
+  // `eval_episodes` evaluation scenes; 0 = only at the end. The final row is unchanged.
+  int eval_every = 0;
+  // With eval_every: stop training once the last three checkpoints' success rates lie within
+  // this distance of each other (a curve that is flat); 0 = train the whole schedule.
+  double curve_stop_flat = 0;
 
+  NormalizationOptions normalization() const { return {input_range_floor, input_clip}; }
   KeyValues describe() const;
 };
 

@@ -22,9 +22,16 @@ void DiffusionPolicy::act(const MatRM& inputs, MatRM& actions, Rng& rng) {
   out_.unnormalize(actions);
 }
 
-void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& o) {
+bool CheckpointPolicy::keep_training(int step, TrainOutcome& outcome) {
+  if (!hook_.due(step)) return true;
+  if (hook_.at(step, policy_)) return true;
+  outcome.stopped_early = true;
+  return false;
+}
+
+void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& o, const NormalizationOptions& normalization) {
   for (const auto& [k, v] : option_pairs(o)) outcome.options.emplace_back("diffusion." + k, v);
-  outcome.options.emplace_back("normalization", "minmax[-1,1] fitted on D+D~ (inputs and actions)");
+  outcome.options.emplace_back("normalization", normalization.describe());
   outcome.options.emplace_back("batching", "uniform with replacement");
   outcome.options.emplace_back("policy_weights", "ema");
 }
@@ -38,13 +45,14 @@ bool record_divergence(const DiffusionModel& model, float loss, int step, TrainO
 }
 
 bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
-                      TrainOutcome& outcome) {
+                      TrainOutcome& outcome, CheckpointPolicy* checkpoints) {
   for (int s = 0; s < steps; ++s) {
     sampler.draw(rng);
     const float loss = model.train_step(sampler.inputs(), sampler.actions(), nullptr, rng);
     outcome.final_loss = loss;
     ++outcome.steps;
     if (record_divergence(model, loss, step_offset + s + 1, outcome)) return false;
+    if (checkpoints && !checkpoints->keep_training(step_offset + s + 1, outcome)) return false;
   }
   return true;
 }

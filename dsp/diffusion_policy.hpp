@@ -14,25 +14,42 @@ namespace dspbench::dsp {
 DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim);
 
 // Normalises raw inputs, samples with the EMA weights, maps actions back to raw units.
+// The model is shared: a checkpoint evaluates the model while it is still being trained.
 class DiffusionPolicy : public Policy {
  public:
-  DiffusionPolicy(std::unique_ptr<DiffusionModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
+  DiffusionPolicy(std::shared_ptr<DiffusionModel> model, MinMaxNormalizer in, MinMaxNormalizer out)
       : model_(std::move(model)), in_(std::move(in)), out_(std::move(out)) {}
   void act(const MatRM& inputs, MatRM& actions, Rng& rng) override;
 
  private:
-  std::unique_ptr<DiffusionModel> model_;
+  std::shared_ptr<DiffusionModel> model_;
   MinMaxNormalizer in_, out_;
   MatRM scratch_;
 };
 
-// Every option of the model and of the data handling, into outcome.options.
-void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& options);
+// The checkpoints of one run (TrainOptions::checkpoints) with the policy they evaluate.
+class CheckpointPolicy {
+ public:
+  CheckpointPolicy(const Checkpoints& hook, std::shared_ptr<DiffusionModel> model, const NormalizedDataset& data)
+      : hook_(hook), policy_(std::move(model), data.input_norm, data.action_norm) {}
+  // After training step `step` (1-based, all stages): evaluates when due. False, with
+  // outcome.stopped_early set, when the hook ends training.
+  bool keep_training(int step, TrainOutcome& outcome);
 
-// `steps` unfiltered updates on batches from `sampler`. Returns false, and records the step
-// and the cause in `outcome`, when the loss or the weights turn non-finite.
+ private:
+  const Checkpoints& hook_;
+  DiffusionPolicy policy_;
+};
+
+// Every option of the model and of the data handling, into outcome.options.
+void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& options,
+                              const NormalizationOptions& normalization);
+
+// `steps` unfiltered updates on batches from `sampler`. Returns false when the loss or the
+// weights turn non-finite (the step and the cause are recorded in `outcome`) or when a
+// checkpoint ends training (outcome.stopped_early).
 bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
-                      TrainOutcome& outcome);
+                      TrainOutcome& outcome, CheckpointPolicy* checkpoints = nullptr);
 // Records a divergence at `step` if the loss or the weights are non-finite; returns true then.
 bool record_divergence(const DiffusionModel& model, float loss, int step, TrainOutcome& outcome);
 

@@ -70,6 +70,7 @@ struct Stage2 {
   const TrainOptions& filter;
   const thresholds::ThresholdEntry& threshold;
   int n_clean;
+  CheckpointPolicy* checkpoints;  // success along training (TrainOptions::checkpoints)
   int rows() const { return static_cast<int>(data.inputs.rows()); }
   bool droppable(int row) const { return filter.filter_clean || row >= n_clean; }
 };
@@ -94,7 +95,7 @@ bool train_stage1(DiffusionModel& model, const Stage2& st, Rng& train_rng, Train
   const std::vector<uint8_t> clean_labels(st.data.perturbed.begin(), st.data.perturbed.begin() + st.n_clean);
   const std::vector<uint8_t> clean_source(st.n_clean, 0);
   BatchSampler sampler(clean_inputs, clean_actions, clean_labels, clean_source, st.profile.batch_size);
-  return train_unfiltered(model, sampler, st.profile.dsp_stage1_steps, 0, train_rng, outcome);
+  return train_unfiltered(model, sampler, st.profile.dsp_stage1_steps, 0, train_rng, outcome, st.checkpoints);
 }
 
 // Nothing can be dropped (no D̃ and only D̃ is filtered): stage 2 continues on D as it is, with
@@ -103,7 +104,8 @@ void stage2_nothing_to_filter(DiffusionModel& model, const Stage2& st, Rng& trai
   outcome.options.emplace_back("dsp.stage2", "unfiltered: no perturbed set to filter");
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, st.profile.batch_size);
   const long before = outcome.steps;
-  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome);
+  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome,
+                   st.checkpoints);
   outcome.stage2.samples = outcome.stage2.kept = (outcome.steps - before) * static_cast<long>(st.profile.batch_size);
 }
 
@@ -158,7 +160,8 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng
     ++r;
   }
   BatchSampler sampler(kept_inputs, kept_actions, kept_labels, kept_source, st.profile.batch_size);
-  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome);
+  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome,
+                   st.checkpoints);
 }
 
 // Online: the current policy scores every mixed batch; γ comes from the whole batch; droppable
@@ -197,10 +200,12 @@ void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng&
     outcome.final_loss = loss;
     ++outcome.steps;
     if (record_divergence(model, loss, step, outcome)) return;
-    if ((s + 1) % st.profile.filter_log_every == 0 || s + 1 == st.profile.dsp_stage2_steps) {
+    const bool stop = st.checkpoints && !st.checkpoints->keep_training(step, outcome);
+    if ((s + 1) % st.profile.filter_log_every == 0 || s + 1 == st.profile.dsp_stage2_steps || stop) {
       outcome.final_filter = window.close(s + 1);
       outcome.filter_log.push_back(outcome.final_filter);
     }
+    if (stop) return;
   }
 }
 
@@ -212,13 +217,13 @@ class DiffusionStabilizer : public Method {
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
     const Dataset mix = clean.concatenated(perturbed);
-    const NormalizedDataset data = NormalizedDataset::fit(mix);
-    const Stage2 st{data, profile, filter, thresholds::find_threshold(filter.threshold), clean.size()};
-
+    const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
     const DiffusionOptions options = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
     Rng init_rng = rng.child("init");
-    auto model = std::make_unique<DiffusionModel>(options, profile.batch_size, init_rng);
-    record_diffusion_options(outcome, options);
+    auto model = std::make_shared<DiffusionModel>(options, profile.batch_size, init_rng);
+    CheckpointPolicy checkpoints(filter.checkpoints, model, data);
+    const Stage2 st{data, profile, filter, thresholds::find_threshold(filter.threshold), clean.size(), &checkpoints};
+    record_diffusion_options(outcome, options, profile.normalization());
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
@@ -230,7 +235,7 @@ class DiffusionStabilizer : public Method {
     outcome.has_filter = true;
 
     Rng train_rng = rng.child("train");
-    auto policy = [&] { return std::make_unique<DiffusionPolicy>(std::move(model), data.input_norm, data.action_norm); };
+    auto policy = [&] { return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm); };
     if (!train_stage1(*model, st, train_rng, outcome)) return policy();
     Rng score_rng = rng.child("score");
     if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(*model, st, train_rng, outcome);
