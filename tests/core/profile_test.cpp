@@ -99,3 +99,24 @@ TEST(Profile, DescribeIsStable) {
 
 }  // namespace
 }  // namespace dspbench
+
+namespace dspbench {
+namespace {
+
+TEST(Profile, CurveAndNormaliserKeys) {
+  const Profile p = parse_profile("eval_every = 0\ninput_range_floor = 0\ninput_clip = 0\n", "ok.toml");
+  EXPECT_EQ(p.eval_every, 0);
+  EXPECT_EQ(p.normalization().input_range_floor, 0.0);
+  const Profile d = parse_profile("", "default.toml");
+  EXPECT_EQ(d.input_range_floor, 0.01);
+  EXPECT_EQ(d.input_clip, 1.5);
+  EXPECT_EQ(error_of("input_clip = 0.5\n"),
+            "bad.toml:1: 'input_clip' must be 0 (no clip) or at least 1 (the data's own range), got 0.5");
+  EXPECT_EQ(error_of("eval_every = -1\n"), "bad.toml:1: 'eval_every' must be an integer in [0, 100000000], got -1");
+  EXPECT_EQ(error_of("name = \"x\"\ncurve_stop_flat = 0.05\n"),
+            "bad.toml:2: 'curve_stop_flat' needs 'eval_every' (the checkpoints it reads)");
+  EXPECT_EQ(error_of("input_range_floor = -0.1\n"), "bad.toml:1: 'input_range_floor' must be in [0, 1000], got -0.1");
+}
+
+}  // namespace
+}  // namespace dspbench
