@@ -106,6 +106,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   demo.perturbed_episodes = config.perturbed;
   demo.noise = config.perturbed > 0 ? config.noise : "none";
   demo.perturb_share = profile.perturb_share;
+  demo.action_noise = profile.action_noise;
   demo.seed = config.seed;
   demo.threads = threads;
   const DemoSet demos = given ? *given : generate_demonstrations(demo);

@@ -103,7 +103,8 @@ KeyValues Profile::describe() const {
           {"profile.input_range_floor", format_double(input_range_floor)},
           {"profile.input_clip", format_double(input_clip)},
           {"profile.eval_every", std::to_string(eval_every)},
-          {"profile.curve_stop_flat", format_double(curve_stop_flat)}};
+          {"profile.curve_stop_flat", format_double(curve_stop_flat)},
+          {"profile.action_noise", action_noise}};
 }
 
 Profile parse_profile(const std::string& toml_text, const std::string& source) {
@@ -119,7 +120,7 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
       "name", "description", "seeds", "eval_episodes", "batch_size", "bc_steps", "dp_steps",
       "dsp_stage1_steps", "dsp_stage2_steps", "filter_log_every", "perturb_share", "hidden_dim",
       "emb_dim", "schedule", "ema_rate", "bc_lr", "input_range_floor", "input_clip", "eval_every",
-      "curve_stop_flat"};
+      "curve_stop_flat", "action_noise"};
   for (const auto& [key, node] : table) {
     DSP_DEMAND(known.count(std::string(key.str())), source << ":" << node.source().begin.line
                                                              << ": unknown profile key '" << key.str() << "'");
@@ -162,6 +163,10 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   DSP_DEMAND(p.dsp_stage2_steps / p.filter_log_every <= kMaxFilterRows,
              source << ": 'dsp_stage2_steps' / 'filter_log_every' = " << p.dsp_stage2_steps / p.filter_log_every
                     << " filter-log rows; at most " << kMaxFilterRows);
+  p.action_noise = read_string(table, source, "action_noise", p.action_noise);
+  DSP_DEMAND(p.action_noise == "executed" || p.action_noise == "recorded",
+             toml_line(source, *table.get("action_noise")) << ": 'action_noise' must be 'executed' or 'recorded', got '"
+                                                           << p.action_noise << "'");
   p.schedule = read_string(table, source, "schedule", p.schedule);
   DSP_DEMAND(p.schedule == "linear" || p.schedule == "cosine",
              toml_line(source, *table.get("schedule")) << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");

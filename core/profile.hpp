@@ -23,6 +23,9 @@ struct Profile {
   int dsp_stage2_steps = 50000;
   int filter_log_every = 1000;   // stage-2 steps between filter-metric rows
   double perturb_share = 0.2;    // share of steps of a perturbed episode that get action noise
+  // Where action-level noise acts (data/demonstrations.hpp): "executed" (the arm does the noisy
+  // action) or "recorded" (the arm does the expert's; only D̃'s record is noisy).
+  std::string action_noise = "executed";
   int hidden_dim = 512;          // the paper's width; smaller only in the smoke profile
   int emb_dim = 128;
   std::string schedule = "cosine";  // CleanDiffuser's default VP schedule

@@ -28,12 +28,13 @@ struct Episode {
 
 VecD clipped(const VecD& a) { return a.cwiseMax(-1.0).cwiseMin(1.0); }
 
-// One rollout of the expert. Action noise (if any) is added on `noisy_steps` only; the executed
-// (noisy, clipped) action is recorded, so later observations follow from it. An episode whose
+// One rollout of the expert. Action noise (if any) is added on `noisy_steps` only; the noisy,
+// clipped action is recorded, and executed too unless `recorded_only` (then the arm follows the
+// expert and later observations are the clean episode's). An episode whose
 // physics turns non-finite ends with the transition that led there. `fault_at` is the test hook
 // of core/fault.hpp (-1: none).
 Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNoise* noise, double share,
-                 int fault_at = -1) {
+                 bool recorded_only, int fault_at = -1) {
   const TaskSpec& spec = env.spec();
   Rng rng(derive_seed(env_seed, "episode"));
   StepResult state = env.reset(env_seed);
@@ -68,7 +69,7 @@ Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNois
     }
     ep.perturbed[t] = deviates ? 1 : 0;
     for (int j = 0; j < spec.act_dim; ++j) ep.actions(t, j) = static_cast<float>(action[j]);
-    state = env.step(action);
+    state = env.step(recorded_only ? clean_action : action);
     if (t + 1 == fault_at) state.finite = false;
     if (!state.finite) {
       ep.non_finite_step = t + 1;
@@ -124,6 +125,8 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
   const bool trajectory = trajectory_type(o.noise) != 0;
   if (o.perturbed_episodes > 0) {
     DSP_DEMAND(o.noise != "none", "perturbed episodes need a noise type (--noise)");
+    DSP_DEMAND(o.action_noise == "executed" || o.action_noise == "recorded",
+               "action noise must be 'executed' or 'recorded', got '" << o.action_noise << "'");
     DSP_DEMAND(trajectory || is_action_noise(o.noise), unknown_name_message("noise", o.noise, noise_names()));
     if (trajectory) {
       const int type = trajectory_type(o.noise);
@@ -149,7 +152,7 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
     std::vector<Episode> batch(chunk);
     parallel_for(chunk, o.threads, [&](int i) {
       auto env = make_env(o.task);
-      batch[i] = roll_out(*env, episode_seed(o.seed, "demo.clean", attempts + i), 0, nullptr, 0.0);
+      batch[i] = roll_out(*env, episode_seed(o.seed, "demo.clean", attempts + i), 0, nullptr, 0.0, false);
     });
     for (auto& e : batch) {
       ++attempts;
@@ -176,7 +179,7 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
     parallel_for(o.perturbed_episodes, o.threads, [&](int i) {
       auto env = make_env(o.task);
       noisy[i] = roll_out(*env, episode_seed(o.seed, "demo.perturbed", i), type, trajectory ? nullptr : &noise,
-                          o.perturb_share, i == 0 ? fault_physics : -1);
+                          o.perturb_share, o.action_noise == "recorded", i == 0 ? fault_physics : -1);
     });
     for (int i = 0; i < o.perturbed_episodes; ++i)
       if (noisy[i].non_finite_step) {
@@ -250,7 +253,7 @@ ExpertStats evaluate_expert(const std::string& task, int episodes, uint64_t seed
   std::vector<uint8_t> success(episodes, 0);
   parallel_for(episodes, threads, [&](int i) {
     auto env = make_env(task);
-    success[i] = roll_out(*env, episode_seed(seed, "expert", i), perturbation, nullptr, 0.0).success_final;
+    success[i] = roll_out(*env, episode_seed(seed, "expert", i), perturbation, nullptr, 0.0, false).success_final;
   });
   ExpertStats stats;
   stats.episodes = episodes;

@@ -21,6 +21,10 @@ struct DemoOptions {
   // "none", an action-level noise ("gaussian", "uniform", "poisson") or "type1".."type3".
   std::string noise = "none";
   double perturb_share = 0.2;  // share of the steps of a perturbed episode that get action noise
+  // Where action-level noise acts (Profile::action_noise): "executed", the noisy action is what
+  // the arm does and what D̃ records; "recorded", the arm does the expert's action and only D̃'s
+  // record of it is noisy (the paper: "noise from the device used for recording the data").
+  std::string action_noise = "executed";
   uint64_t seed = 1;
   int threads = 1;
   // Clean episodes that fail are discarded (as SurRoL does); give up after this many tries per kept one.
