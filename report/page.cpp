@@ -20,6 +20,7 @@
 #include "core/file_format.hpp"
 #include "core/process.hpp"
 #include "core/rng.hpp"
+#include "report/curves.hpp"
 #include "report/profiles.hpp"
 #include "report/stats.hpp"
 
@@ -139,6 +140,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
   // Every input is read and checked before the first file is written.
   const FilterLogs logs = read_filter_logs(results_dir + "/cells", results);
+  const std::vector<CurveSeries> curves = read_curves(results_dir + "/cells", results);
   const std::string reported_path =
       !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
   const auto reported = paper_numbers(options.paper, reported_path);
@@ -248,6 +250,22 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
                            "Mean over " + std::to_string(total_runs) + " online DSP runs at (25,25) (threshold μ̂ for Gaussian, "
                            "μ̂−σ̂ for Type 1) of the filter's recall (solid) and accuracy (dashed) at each logged stage-2 step, "
                            "from cells/*.filter.csv."});
+    }
+    // (1b) success along training per task: the seeds' mean, bars from the lowest to the highest seed.
+    std::set<std::string> curve_tasks;
+    for (const auto& c : curves) curve_tasks.insert(c.task);
+    for (const auto& task : curve_tasks) {
+      const std::string name = "curves_" + task;
+      const CurveFigureText text = curve_figure_text(curves, task, name + ".dat");
+      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", text.data);
+      const std::string body = "set title '" + gp_quote(task) + ": success along training'\nset xlabel 'training step'\n"
+                               "set ylabel 'success rate'\nset yrange [0:1.05]\nset key outside right\nset grid\n" + text.plot + "\n";
+      if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
+        figures.push_back({name, task + ": success along training",
+                           "Success rate of the policy at each checkpoint (the EMA weights for the diffusion methods, the same "
+                           "evaluation scenes as the final row): mean over seeds, bars from the lowest to the highest seed, "
+                           "from cells/*.curve.csv. '(not flat)': the last three checkpoints' means span more than " +
+                               fmt(kFlatTolerance, 1) + "."});
     }
     // (2) six thresholds on NeedlePick and BiPegTransfer, Gaussian and trajectory noise, (25,25).
     // strict_var is the second reading of "strict" (μ̂ − σ̂²). The last columns are the mean stage-2
@@ -451,7 +469,25 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   prow("paper numbers", options.paper ? reported_path : "not compared (--no-paper)");
   h << "</tbody></table>\n";
   for (const auto& n : rep.notes) h << "<p class=\"note\">" << html_escape(n) << "</p>\n";
-  h << "<h2 id=\"tables\">Tables</h2>\n" << tables_html.str();
+  h << "<h2 id=\"tables\">Tables</h2>\n";
+  // Whether these tables rest on converged training: the curves' verdicts, or that there are none.
+  std::vector<std::string> rising;
+  for (const auto& c : curves)
+    if (!c.flat(kFlatTolerance)) rising.push_back(c.describe_tail());
+  if (curves.empty())
+    h << "<p class=\"note\">No curves in these results (the profile's eval_every is 0): whether training had converged "
+         "is not shown here. The reference set (reference/README.md) has curves at its profile.</p>\n";
+  else if (rising.empty())
+    h << "<p class=\"note\">Converged: all " << curves.size() << " curves are flat over their last three checkpoints (within "
+      << fmt(kFlatTolerance, 1) << ").</p>\n";
+  else {
+    h << "<p class=\"note\"><b>Not converged at profile " << html_escape(profile) << "</b>: " << rising.size() << " of "
+      << curves.size() << " curves still change by more than " << fmt(kFlatTolerance, 1)
+      << " over their last three checkpoints; the tables' cells with these methods are not plateau values:</p><ul>\n";
+    for (const auto& r : rising) h << "<li>" << html_escape(r) << "</li>\n";
+    h << "</ul>\n";
+  }
+  h << tables_html.str();
   h << "<h2 id=\"figures\">Figures</h2>\n";
   if (!gnuplot) h << "<p>gnuplot was not found when this page was made: no figures.</p>\n";
   for (const auto& f : figures)
