@@ -6,6 +6,7 @@
 
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "report/compare.hpp"
 #include "report/page.hpp"
@@ -58,7 +59,9 @@ Subcommand add_compare(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
       "compare", "Compare two results directories per artefact (Holm across artefacts); exit 1 on a regression");
-  sub->add_option("--baseline", a->baseline, "Baseline results directory (with results.csv)")->required();
+  sub->add_option("--baseline", a->baseline,
+                  "Baseline results directory (with results.csv); default: the measured reference set the suite ships "
+                  "(reference/, installed under share/dspbench/reference)");
   sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
   add_number(sub, "--alpha", a->options.alpha, "Run-level false-alarm rate of the artefact gate", 0.0, 1.0);
   add_number(sub, "--margin", a->options.margin, "Tolerated drop of an artefact's mean success rate", 0.0, 1.0);
@@ -75,6 +78,11 @@ Subcommand add_compare(CLI::App& app) {
                        "--confidence must be in (0, 1), got " << a->options.confidence);
             DSP_DEMAND(a->options.alpha > 0 && a->options.alpha < 1, "--alpha must be in (0, 1), got " << a->options.alpha);
             DSP_DEMAND(a->options.permutations > 0, "--permutations must be positive, got " << a->options.permutations);
+            if (a->baseline.empty()) {
+              a->baseline = data_path("reference");
+              std::fprintf(stderr, "compare: baseline is the shipped reference set %s (reference/README.md)\n",
+                           a->baseline.c_str());
+            }
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
             const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
             std::fputs(text.c_str(), stdout);

@@ -90,11 +90,17 @@ else()
     message(SEVERE_ERROR "nightly: dspbench page exited with ${_page}")
     set(_failed TRUE)
   endif()
-  # Compare with the last stored baseline.
+  # Compare with the last stored baseline or, before there is one, the measured reference set the
+  # suite ships (reference/: nightly's schedule, 3 seeds; cells it lacks are not compared).
   set(_uploads "${_run}/report/report.html")
+  set(_baseline "")
   if(EXISTS "${_root}/baseline.txt")
     file(READ "${_root}/baseline.txt" _baseline)
     string(STRIP "${_baseline}" _baseline)
+  elseif(EXISTS "${CTEST_BINARY_DIRECTORY}/share/dspbench/reference/results.csv")
+    set(_baseline "${CTEST_BINARY_DIRECTORY}/share/dspbench/reference")
+  endif()
+  if(_baseline)
     execute_process(COMMAND "${_dspbench}" compare --baseline "${_baseline}" --candidate "${_run}"
                     RESULT_VARIABLE _cmp OUTPUT_FILE "${_run}/compare.txt" ERROR_FILE "${_run}/compare.err")
     execute_process(COMMAND "${_dspbench}" compare --baseline "${_baseline}" --candidate "${_run}" --json
@@ -110,7 +116,7 @@ else()
       set(_failed TRUE)
     endif()
   else()
-    message(STATUS "nightly: no baseline yet (${_root}/baseline.txt); this run becomes the first")
+    message(STATUS "nightly: no baseline yet (${_root}/baseline.txt, no shipped reference set); this run becomes the first")
   endif()
   if(EXISTS "${_run}/micro.json")
     list(APPEND _uploads "${_run}/micro.json")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The two commands of the README, in one script.
-#   scripts/setup.sh            install what is missing, build Release, run the paper's tables
-#                               on the default profile (DSPBENCH_PROFILE, default quick)
+#   scripts/setup.sh            install what is missing, build Release, run the README's NeedlePick
+#                               comparison (grids/readme.toml, profile readme; DSPBENCH_ONLY picks
+#                               paper artefacts instead) and its report page
 #   scripts/setup.sh --test     install what is missing (chromium too, for the browser test), build
 #                               with -DDSPBENCH_WERROR=ON, run `ctest -L unit`; then the same unit
 #                               tests under ASan+UBSan with DSP_ASSERT armed (build-asan) and a fuzz
@@ -100,13 +101,19 @@ if [ "$mode" = test ]; then
 elif [ "$mode" = cluster ]; then
   ctest --test-dir "$build_dir" -L cluster --output-on-failure
 else
-  # The laptop-sized default: the NeedleReach comparison (BC, Perturbed, DSP) on the quick profile.
-  # DSPBENCH_ONLY=all runs every artefact of the paper grid (`--dry-run` tells the CPU-hours first).
-  results="results/$profile"
-  only="${DSPBENCH_ONLY:-needle_reach}"
-  if [ "$only" = all ]; then only_flag=(); else only_flag=(--only "$only"); fi
-  "$build_dir/dspbench" sweep --grid paper "${only_flag[@]}" --profile "$profile" --results "$results" --jobs "$jobs"
-  "$build_dir/dspbench" page --results "$results" --profile "$profile"
-  echo "setup: tables are in $results/tables/ and $results/report/tables/ (CSV and LaTeX);"
+  # The laptop-sized default: NeedlePick, where the methods differ (grids/readme.toml: BC and DSP
+  # on 100 clean episodes; Perturbed, DSP and clean only at Gaussian (25,25)) on the readme profile,
+  # about 10 minutes on 2 cores. DSPBENCH_ONLY=<artefact> runs one artefact of the paper grid on
+  # DSPBENCH_PROFILE (default quick), DSPBENCH_ONLY=all every one (`--dry-run` tells the CPU-hours).
+  if [ -z "${DSPBENCH_ONLY:-}" ]; then
+    grid=readme; run_profile=readme; only_flag=()
+  else
+    grid=paper; run_profile="$profile"
+    if [ "$DSPBENCH_ONLY" = all ]; then only_flag=(); else only_flag=(--only "$DSPBENCH_ONLY"); fi
+  fi
+  results="results/$run_profile"
+  "$build_dir/dspbench" sweep --grid "$grid" "${only_flag[@]}" --profile "$run_profile" --results "$results" --jobs "$jobs"
+  "$build_dir/dspbench" page --results "$results" --profile "$run_profile"
+  echo "setup: tables are in $results/artefacts/, $results/tables/ and $results/report/tables/ (CSV and LaTeX);"
   echo "setup: the report page is $results/report/report.html; every row is in $results/results.csv"
 fi
