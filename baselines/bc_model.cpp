@@ -3,15 +3,12 @@
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "core/number_text.hpp"
 
 namespace dspbench::baselines {
 
 namespace {
-std::string format_float(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+std::string format_float(double v) { return text::float_text(v); }
 
 std::vector<int> layer_dims(const BcOptions& o) {
   DSP_DEMAND(o.obs_dim > 0 && o.act_dim > 0 && o.hidden_dim > 0 && o.hidden_layers >= 1,

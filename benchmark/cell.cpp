@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "core/fault.hpp"
+#include "core/number_text.hpp"
 #include "core/rng.hpp"
 #include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
@@ -21,14 +22,8 @@ namespace dspbench {
 namespace {
 constexpr const char* kResultFormat = "dspbench-result-1";
 
-std::string fixed(double x, int digits = 6) {
-  if (std::isnan(x)) return "";  // an undefined ratio is an empty field, not a made-up number
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << x;
-  return out.str();
-}
+// An undefined ratio is an empty field, not a made-up number.
+std::string fixed(double x, int digits = 6) { return std::isnan(x) ? std::string() : text::fixed(x, digits); }
 
 bool has_filter(const std::string& method) { return method == "dsp"; }
 }  // namespace

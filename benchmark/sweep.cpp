@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/parallel.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
@@ -82,11 +83,7 @@ std::string replace_task(std::string key, const std::string& task) {
   return key;
 }
 
-std::string fixed4(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.4f", x);
-  return buffer;
-}
+std::string fixed4(double x) { return text::fixed(x, 4); }
 }  // namespace
 
 std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }  // the older in-line form

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/provenance.hpp"
 
 namespace dspbench {
@@ -16,17 +17,9 @@ namespace dspbench {
 namespace {
 constexpr int kMaxDim = 4096;
 
-std::string float_text(float x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.9g", static_cast<double>(x));
-  return buffer;
-}
+std::string float_text(float x) { return text::float_text(x); }
 
-std::string double_text(double x) {
-  char buffer[32];
-  const auto r = std::to_chars(buffer, buffer + sizeof(buffer), x);
-  return std::string(buffer, r.ptr);
-}
+std::string double_text(double x) { return text::shortest(x); }
 
 void append_set(std::string& out, const Dataset& d, const char* name) {
   for (int i = 0; i < d.size(); ++i) {

@@ -14,17 +14,14 @@
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/toml_check.hpp"
 
 namespace dspbench {
 
 namespace {
 // Shortest text that reads back to the same double, so "0.2" stays "0.2" in result files.
-std::string format_double(double x) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), x);
-  return std::string(buffer, result.ptr);
-}
+std::string format_double(double x) { return text::shortest(x); }
 
 // Upper bounds of the integer keys. The sizes bound the memory a cell allocates up front (the
 // network is hidden_dim² per layer with its gradient, moments and EMA; evaluation builds every

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,7 +24,7 @@ uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 0xcbf29ce4842223
 std::string canonical_text(const KeyValues& config);
 
 // Levenshtein distance; used to suggest the nearest known name for a typo.
-size_t edit_distance(const std::string& a, const std::string& b);
+size_t edit_distance(std::string_view a, std::string_view b);
 // "unknown <what> 'x'; did you mean 'y'? (known: a, b, c)"
 std::string unknown_name_message(const std::string& what, const std::string& given,
                                  const std::vector<std::string>& known);

@@ -5,17 +5,14 @@
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "core/number_text.hpp"
 #include "nn/compute_threads.hpp"
 
 namespace dspbench::dsp {
 
 namespace {
 
-std::string format_float(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+std::string format_float(double v) { return text::float_text(v); }
 
 PearceConfig network_config(const DiffusionOptions& o) {
   DSP_DEMAND(o.obs_dim > 0 && o.act_dim > 0, "DiffusionOptions needs obs_dim and act_dim > 0");

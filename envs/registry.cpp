@@ -4,30 +4,13 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/provenance.hpp"  // edit_distance: case-insensitive, so "needlereach" finds NeedleReach
 #include "envs/ecm_tasks.hpp"
 #include "envs/env.hpp"
 #include "envs/tasks.hpp"
 
 namespace dspbench {
 namespace {
-
-// Levenshtein distance, case-insensitive, so "needlereach" and "NeedleReech" both find the task.
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t above = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 const TaskEntry& find_task(const std::string& name) {
   const auto& registry = task_registry();

@@ -6,16 +6,13 @@
 #include <functional>
 #include <set>
 
+#include "core/number_text.hpp"
 #include "core/rng.hpp"
 
 namespace dspbench::report {
 
 namespace {
-std::string fmt(double x, int digits = 2) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, x);
-  return b;
-}
+std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 std::string fmt_ci(const IntervalEstimate& e, int digits = 2) {
   return fmt(e.point, digits) + " [" + fmt(e.low, digits) + ", " + fmt(e.high, digits) + "]";
 }

@@ -7,15 +7,12 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 
 namespace dspbench::report {
 
 namespace {
-std::string two_digits(double x) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2f", x);
-  return buffer;
-}
+std::string two_digits(double x) { return text::fixed(x, 2); }
 
 std::string setting_of(const ResultRecord& r) {
   if (r.perturbed == 0) return std::to_string(r.clean) + " clean";

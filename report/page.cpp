@@ -18,6 +18,7 @@
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/process.hpp"
 #include "core/rng.hpp"
 #include "report/curves.hpp"
@@ -29,21 +30,7 @@ namespace dspbench::report {
 namespace {
 using BySeed = std::map<uint64_t, double>;
 
-std::string fmt(double x, int digits = 2) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, x);
-  return b;
-}
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
+std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 bool trajectory_noise(const std::string& n) { return n.rfind("type", 0) == 0; }
 
 // Scores of the rows passing `pick`, grouped by stratum (any string) then seed.

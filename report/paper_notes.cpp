@@ -4,16 +4,13 @@
 #include <cstdio>
 #include <tuple>
 
+#include "core/number_text.hpp"
 #include "report/claims.hpp"
 
 namespace dspbench::report {
 
 namespace {
-std::string fmt(double x) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.2f", x);
-  return b;
-}
+std::string fmt(double x) { return text::fixed(x, 2); }
 std::string pct(double g) {
   char b[64];
   std::snprintf(b, sizeof b, "%+.1f %%", 100 * g);

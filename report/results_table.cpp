@@ -32,17 +32,6 @@ std::string signed_two(double x) {
   const std::string s = two_digits(x);
   return (s[0] == '-' || s == "0.00") ? s : "+" + s;
 }
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
 // LaTeX caption text → plain text for HTML.
 std::string strip_latex(std::string s) {
   const std::pair<const char*, const char*> repl[] = {
@@ -711,6 +700,18 @@ const std::map<std::string, std::string>& trajectory_noise_by_task() {
 
 std::vector<TableSpec> paper_tables() {
   return {baselines_table(), noise_types_table(), filter_modes_table(), demo_counts_table(), mixes_table()};
+}
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
 }
 
 }  // namespace dspbench::report

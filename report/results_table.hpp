@@ -123,6 +123,8 @@ std::string table_csv(const std::vector<AggregatedCell>& cells);
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile);
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
 // An HTML <table> of the same content (for the report page).
+// Text for HTML content and attribute values (<, >, & and ").
+std::string html_escape(const std::string& s);
 std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
 // The sentence every caption ends with: profile, seeds, episodes, what the interval is.
 std::string caption_protocol(const TableContext& context);

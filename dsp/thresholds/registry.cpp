@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/provenance.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
 namespace dspbench::thresholds {
@@ -30,27 +31,6 @@ std::vector<std::string> threshold_names() {
   for (const ThresholdEntry& e : threshold_registry()) names.emplace_back(e.name);
   return names;
 }
-
-namespace {
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-}  // namespace
 
 const ThresholdEntry& find_threshold(std::string_view name) {
   const std::vector<ThresholdEntry>& registry = threshold_registry();
