@@ -112,7 +112,8 @@ CurveFigureText curve_figure_text(const std::vector<CurveSeries>& curves, const 
     data << "\n\n";
     std::string title = s.setting + " " + s.method + (s.flat(kFlatTolerance) ? "" : " (not flat)");
     std::string quoted;
-    for (char c : title) quoted += c == '\'' ? std::string("''") : c == '_' ? std::string("\\\\_") : std::string(1, c);
+    // Single-quoted gnuplot text: a quote doubles; '_' would start a subscript, so it reads as a space.
+    for (char c : title) quoted += c == '\'' ? std::string("''") : c == '_' ? std::string(" ") : std::string(1, c);
     out.plot += std::string(out.plot.empty() ? "plot " : ", ") + "'" + data_file + "' index " + std::to_string(out.series) +
                 " using 1:2:3:4 with yerrorlines lw 2 title '" + quoted + "'";
     ++out.series;
