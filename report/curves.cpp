@@ -32,7 +32,7 @@ std::vector<std::pair<int, double>> CurveSeries::means() const {
 
 bool CurveSeries::flat(double tolerance) const {
   const auto m = means();
-  if (m.size() < 3) return false;
+  if (m.size() < kMinCheckpoints) return false;
   double low = 1, high = 0;
   for (size_t i = m.size() - 3; i < m.size(); ++i) {
     low = std::min(low, m[i].second);

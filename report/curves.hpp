@@ -17,7 +17,8 @@ struct CurveSeries {
   // (step, mean over seeds) in step order.
   std::vector<std::pair<int, double>> means() const;
   // The last three checkpoints' means lie within `tolerance` of each other (the rule of
-  // Profile::curve_stop_flat, on the mean over seeds).
+  // Profile::curve_stop_flat, on the mean over seeds), on a curve of at least kMinCheckpoints:
+  // three early checkpoints can look flat while the curve still has far to rise.
   bool flat(double tolerance) const;
   // "NeedlePick (25,25) gaussian dsp: 0.58 0.56 0.60 at steps 16000-20000"
   std::string describe_tail() const;
@@ -25,6 +26,7 @@ struct CurveSeries {
 
 // The tolerance of the page's convergence verdicts: 0.1 is 5 of 50 evaluation episodes.
 constexpr double kFlatTolerance = 0.1;
+constexpr size_t kMinCheckpoints = 5;
 
 // Reads cells_dir/<config_hash>.curve.csv of every ok row that has one. A present but unreadable
 // curve is an Error naming the file and line.

@@ -20,10 +20,11 @@ CurveSeries series(std::vector<std::vector<double>> seeds_by_step) {
 }
 
 TEST(Curves, FlatMeansTheLastThreeMeansWithinTheTolerance) {
-  EXPECT_TRUE(series({{0.1, 0.1}, {0.5, 0.6}, {0.6, 0.5}, {0.55, 0.6}}).flat(0.1));
-  EXPECT_FALSE(series({{0.1, 0.1}, {0.3, 0.3}, {0.4, 0.4}, {0.5, 0.5}}).flat(0.1));  // still rising
-  EXPECT_FALSE(series({{0.6, 0.6}, {0.3, 0.3}, {0.3, 0.3}, {0.45, 0.45}}).flat(0.1));
-  EXPECT_FALSE(series({{0.5}, {0.5}}).flat(0.1));  // two checkpoints say nothing
+  EXPECT_TRUE(series({{0.0, 0.0}, {0.1, 0.1}, {0.5, 0.6}, {0.6, 0.5}, {0.55, 0.6}}).flat(0.1));
+  EXPECT_FALSE(series({{0.0, 0.0}, {0.1, 0.1}, {0.3, 0.3}, {0.4, 0.4}, {0.5, 0.5}}).flat(0.1));  // still rising
+  EXPECT_FALSE(series({{0.0, 0.0}, {0.6, 0.6}, {0.3, 0.3}, {0.3, 0.3}, {0.45, 0.45}}).flat(0.1));
+  EXPECT_TRUE(series({{0.1}, {0.1}, {0.5}, {0.5}, {0.5}}).flat(0.01));
+  EXPECT_FALSE(series({{0.5}, {0.5}, {0.5}, {0.5}}).flat(0.1));  // four checkpoints are too few to judge
   EXPECT_EQ(series({{0.1, 0.1}, {0.5, 0.6}, {0.6, 0.5}, {0.55, 0.65}}).describe_tail(),
             "NeedlePick (25,25) gaussian dsp: 0.55 0.55 0.60 at steps 4000-8000 (2 seeds)");
 }
