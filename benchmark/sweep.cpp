@@ -133,16 +133,18 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   return true;
 }
 
-std::string curve_path(const std::string& cell_path) {
-  const std::string log = filter_log_path(cell_path);
-  return log.substr(0, log.size() - std::string(".filter.csv").size()) + ".curve.csv";
-}
 
-std::string filter_log_path(const std::string& cell_path) {
-  const std::string suffix = ".csv";
-  const bool csv = cell_path.size() >= suffix.size() && cell_path.compare(cell_path.size() - suffix.size(), suffix.size(), suffix) == 0;
-  return (csv ? cell_path.substr(0, cell_path.size() - suffix.size()) : cell_path) + ".filter.csv";
+namespace {
+// <cell>.csv → <cell><suffix>: the files that belong to a cell's row.
+std::string cell_sibling(const std::string& cell_path, const std::string& suffix) {
+  const std::string csv = ".csv";
+  const bool ends_csv = cell_path.size() >= csv.size() && cell_path.compare(cell_path.size() - csv.size(), csv.size(), csv) == 0;
+  return (ends_csv ? cell_path.substr(0, cell_path.size() - csv.size()) : cell_path) + suffix;
 }
+}  // namespace
+
+std::string filter_log_path(const std::string& cell_path) { return cell_sibling(cell_path, ".filter.csv"); }
+std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_path, ".curve.csv"); }
 
 static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
