@@ -103,7 +103,7 @@ elif [ "$mode" = cluster ]; then
 else
   # The laptop-sized default: NeedlePick, where the methods differ (grids/readme.toml: BC and DSP
   # on 100 clean episodes; Perturbed, DSP and clean only at Gaussian (25,25)) on the readme profile,
-  # about 10 minutes on 2 cores. DSPBENCH_ONLY=<artefact> runs one artefact of the paper grid on
+  # 17 minutes measured on 2 cores beside another run. DSPBENCH_ONLY=<artefact> runs one artefact of the paper grid on
   # DSPBENCH_PROFILE (default quick), DSPBENCH_ONLY=all every one (`--dry-run` tells the CPU-hours).
   if [ -z "${DSPBENCH_ONLY:-}" ]; then
     grid=readme; run_profile=readme; only_flag=()
