@@ -25,7 +25,6 @@ constexpr const char* kResultFormat = "dspbench-result-1";
 // An undefined ratio is an empty field, not a made-up number.
 std::string fixed(double x, int digits = 6) { return std::isnan(x) ? std::string() : text::fixed(x, digits); }
 
-bool has_filter(const std::string& method) { return method == "dsp"; }
 }  // namespace
 
 void CellConfig::validate() const {
@@ -46,15 +45,15 @@ void CellConfig::validate() const {
   }
   if (perturbed > 0)
     DSP_DEMAND(noise != "none", "--perturbed " << perturbed << " needs --noise (one of gaussian, uniform, poisson, type1, type2, type3)");
-  if (has_filter(method) || threshold != "none") thresholds::find_threshold(threshold);
-  if (has_filter(method) || mode != "none")
+  if (method_filters(method) || threshold != "none") thresholds::find_threshold(threshold);
+  if (method_filters(method) || mode != "none")
     DSP_DEMAND(mode == "online" || mode == "offline", "unknown mode '" << mode << "' (known: online, offline)");
-  if (has_filter(method))
-    DSP_DEMAND(clean > 0, "dsp needs clean demonstrations for stage 1: --clean must be positive");
+  if (method_filters(method))
+    DSP_DEMAND(clean > 0, method << " needs clean demonstrations for stage 1: --clean must be positive");
 }
 
 KeyValues CellConfig::identity() const {
-  const bool filtered = has_filter(method);
+  const bool filtered = method_filters(method);
   return {{"task", task},
           {"method", method},
           {"clean", std::to_string(clean)},
@@ -68,8 +67,7 @@ KeyValues CellConfig::identity() const {
 std::string ResultRow::get(const std::string& name) const {
   for (const auto& [k, v] : columns)
     if (k == name) return v;
-  DSP_DEMAND(false, "result row has no column '" << name << "'");
-  return {};
+  DSP_FAIL("result row has no column '" << name << "'");
 }
 
 std::string cell_key(const CellConfig& config, const Profile& profile) {

@@ -40,7 +40,7 @@ T parse_number(const std::string& text, const std::string& flag, T min = std::nu
   const char* end = text.data() + text.size();
   const auto r = std::from_chars(text.data(), end, value);
   if (r.ec == std::errc::result_out_of_range)
-    DSP_DEMAND(false, flag << " must be " << kind << " in " << range << ", got '" << text << "' (out of range)");
+    DSP_FAIL(flag << " must be " << kind << " in " << range << ", got '" << text << "' (out of range)");
   DSP_DEMAND(r.ec == std::errc() && r.ptr == end && !text.empty(),
              flag << " must be " << kind << " in " << range << ", got '" << text << "'");
   if constexpr (!integral)

@@ -28,8 +28,7 @@ int resolve_perturbation(const TaskSpec& spec, const std::string& perturb) {
     if (p.name == perturb || std::to_string(p.number) == perturb) return p.number;
     known.push_back(std::to_string(p.number) + "/" + p.name);
   }
-  DSP_DEMAND(false, unknown_name_message("perturbation of " + spec.name, perturb, known));
-  return 0;
+  DSP_FAIL(unknown_name_message("perturbation of " + spec.name, perturb, known));
 }
 }  // namespace
 

@@ -75,10 +75,7 @@ std::string capitalised(std::string s) {
   return s;
 }
 
-std::string default_label(const CellConfig& c) {
-  if (c.method == "dp" && c.perturbed > 0) return "Perturbed";
-  return find_method(c.method).label;
-}
+std::string default_label(const CellConfig& c) { return find_method(c.method).label_for(c.perturbed); }
 
 // Everything that makes two declared cells the same run (the seed comes later).
 std::string identity_text(const CellConfig& c) {
@@ -121,11 +118,7 @@ TrajectoryTypes trajectory_types_of(const toml::table& block, const std::string&
   return out;
 }
 
-bool is_registered(const std::string& task) {
-  for (const auto& entry : task_registry())
-    if (entry.name == task) return true;
-  return false;
-}
+bool is_registered(const std::string& task) { return task_registry().lookup(task) != nullptr; }
 
 // The paper's ten tasks: a grid may name one before it is registered (the cell is skipped).
 const std::vector<std::string>& paper_tasks() {
@@ -150,7 +143,7 @@ void validate_declared(const CellConfig& c, const std::string& at) {
     probe.task = task_registry().front().name;
     probe.validate();
   } catch (const Error& e) {
-    DSP_DEMAND(false, at << ": " << e.what());
+    DSP_FAIL(at << ": " << e.what());
   }
 }
 
@@ -162,8 +155,7 @@ const Artefact& Grid::artefact(const std::string& name) const {
     if (a.name == name) return a;
     names.push_back(a.name);
   }
-  DSP_DEMAND(false, unknown_name_message("artefact", name, names) << " in grid " << source);
-  return artefacts.front();
+  DSP_FAIL(unknown_name_message("artefact", name, names) << " in grid " << source);
 }
 
 std::string skip_reason(const CellConfig& c) {
@@ -182,7 +174,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   try {
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    DSP_DEMAND(false, source << ":" << e.source().begin.line << ": " << e.description());
+    DSP_FAIL(source << ":" << e.source().begin.line << ": " << e.description());
   }
   for (const auto& [key, node] : root)
     DSP_DEMAND(key.str() == "sets" || key.str() == "artefact",
@@ -312,7 +304,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                     t = replace_all(t, "{level}", level_known ? level : "Clean");
                     t = replace_all(t, "{N}", std::to_string(c.clean));
                     t = replace_all(t, "{Ntilde}", std::to_string(c.perturbed));
-                    t = replace_all(t, "{threshold}", c.method == "dsp" ? c.threshold : "none");
+                    t = replace_all(t, "{threshold}", find_method(c.method).filters ? c.threshold : "none");
                     t = replace_all(t, "{mode}", capitalised(c.mode));
                     return t;
                   };
@@ -336,12 +328,12 @@ Grid load_grid(const std::string& name_or_path) {
   if (!file_exists(path)) {
     std::error_code ec;
     if (is_path)
-      DSP_DEMAND(false, "cannot read grid '" << path << "': "
+      DSP_FAIL("cannot read grid '" << path << "': "
                                              << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
     std::vector<std::string> names;
     for (const auto& entry : std::filesystem::directory_iterator(grids_directory(), ec))
       if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
-    DSP_DEMAND(false, unknown_name_message("grid", name_or_path, names));
+    DSP_FAIL(unknown_name_message("grid", name_or_path, names));
   }
   return parse_grid(file_format::read_input(path), path);
 }
@@ -384,7 +376,7 @@ std::pair<int, int> parse_shard(const std::string& text) {
     count = std::stoi(text.substr(slash + 1), &used);
     DSP_DEMAND(used == text.size() - slash - 1, "");
   } catch (const std::exception&) {
-    DSP_DEMAND(false, "--shard must be I/N (e.g. 2/4), got '" << text << "'");
+    DSP_FAIL("--shard must be I/N (e.g. 2/4), got '" << text << "'");
   }
   DSP_DEMAND(count >= 1 && index >= 1 && index <= count, "--shard I/N needs 1 <= I <= N, got '" << text << "'");
   return {index, count};
@@ -404,58 +396,33 @@ std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int 
 }
 
 // ---------------------------------------------------------------- cost model
-// CPU-seconds on the development machine (2-vCPU Zen 5): the diffusion cases are
-// dspbench_micro's medians with two processes side by side, one thread each, as the sweep runs
-// its cells (stage 1 7.5–8.0 ms, stage 2 14.6–15.4 ms; the sampling pass alone on one thread);
-// `dspbench train` at 200 vs 1200 BC steps for the BC slope; BM_EnvStep for the env steps. At the
-// paper's network (hidden 512, emb 128) and batch 256; a step scales with batch × hidden²
-// relative to that.
+// CPU-seconds on the development machine (2-vCPU Zen 5): a method's training and policy call
+// come from its registry entry (benchmark/methods.cpp), a task's env step from its own
+// (envs/registry.cpp). Training scales with batch × hidden² relative to batch 256, hidden 512;
+// a policy call with hidden² and the share of 256 rows an evaluation batch fills.
 namespace cost {
-constexpr double kDiffusionStep = 0.0078;  // s per stage-1 / DP step, one core of two busy
-constexpr double kStage2Step = 0.0150;     // s per DSP stage-2 step (5-step sampling of the batch + kept-row update)
-constexpr double kBcStep = 0.0062;        // s per BC step (train slope)
-constexpr double kSamplePass = 0.0103;     // s per 5-step sampling pass on 256 samples
 constexpr double kCellOverhead = 0.3;     // s per cell: process, normalisation, file writes
-// s per env step (physics + expert), BM_EnvStep CPU time; tasks not measured yet get 0.5 ms.
-double env_step(const std::string& task) {
-  if (task == "NeedleReach") return 0.00030;
-  if (task == "GauzeRetrieve") return 0.00018;
-  if (task == "NeedlePick") return 0.00042;
-  if (task == "PegTransfer") return 0.0026;
-  if (task == "NeedleRegrasp") return 0.00023;
-  if (task == "BiPegTransfer") return 0.00525;  // six 6-hull blocks
-  return 0.0005;
-}
 constexpr int kUnknownHorizon = 100;      // tasks not registered yet
+constexpr double kUnknownEnvStep = 0.0005;
 }  // namespace cost
 
 double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
-  const double scale = (static_cast<double>(p.batch_size) / 256.0) *
-                       (static_cast<double>(p.hidden_dim) / 512.0) * (static_cast<double>(p.hidden_dim) / 512.0);
   const double width = (static_cast<double>(p.hidden_dim) / 512.0) * (static_cast<double>(p.hidden_dim) / 512.0);
+  const double scale = (static_cast<double>(p.batch_size) / 256.0) * width;
   int horizon = cost::kUnknownHorizon;
-  for (const auto& entry : task_registry())
-    if (entry.name == c.task) horizon = task_spec(c.task).horizon;
-  // Evaluation: one policy call per time step for all episodes at once.
-  const double eval_share = static_cast<double>(p.eval_episodes) / 256.0;
-  double train = 0, inference_per_call = 0;
-  if (c.method == "bc") {
-    train = p.bc_steps * cost::kBcStep * scale;
-    inference_per_call = cost::kBcStep / 3 * width * eval_share;  // forward only
-  } else if (c.method != "dsp") {  // the diffusion policy on a set (dp and the filter's bounds)
-    train = find_method(c.method).planned_steps(p) * cost::kDiffusionStep * scale;
-    inference_per_call = cost::kSamplePass * width * eval_share;
-  } else {
-    // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
-    const bool scored = c.perturbed > 0 || c.filter_clean;
-    train = (p.dsp_stage1_steps * cost::kDiffusionStep + p.dsp_stage2_steps * (scored ? cost::kStage2Step : cost::kDiffusionStep)) *
-            scale;
-    inference_per_call = cost::kSamplePass * width * eval_share;
+  double env = cost::kUnknownEnvStep;
+  if (const TaskEntry* task = task_registry().lookup(c.task)) {
+    horizon = task_spec(c.task).horizon;
+    env = task->step_seconds;
   }
-  const double env = cost::env_step(c.task);
+  const MethodEntry& method = find_method(c.method);
+  const bool scored = c.perturbed > 0 || c.filter_clean;
+  const double train = method.train_seconds(p, scored) * scale;
+  // Evaluation: one policy call per time step for all episodes at once.
+  const double inference_per_call = method.call_seconds * width * (static_cast<double>(p.eval_episodes) / 256.0);
   const double demos = (1.2 * c.clean + c.perturbed) * horizon * env;  // ~1.2 tries per kept clean episode
   // With eval_every, one evaluation per checkpoint besides the final one.
-  const int checkpoints = p.eval_every > 0 ? find_method(c.method).planned_steps(p) / p.eval_every : 0;
+  const int checkpoints = p.eval_every > 0 ? method.planned_steps(p) / p.eval_every : 0;
   const double eval = (1 + checkpoints) * (p.eval_episodes * horizon * env + horizon * inference_per_call);
   return cost::kCellOverhead + train + demos + eval;
 }

@@ -1,9 +1,5 @@
 // The method registry: a new method is one file plus one line here.
-#include <cstdlib>
-
-#include "core/error.hpp"
 #include "core/method.hpp"
-#include "core/provenance.hpp"
 
 namespace dspbench {
 
@@ -17,30 +13,42 @@ namespace {
 int bc_steps(const Profile& p) { return p.bc_steps; }
 int dp_steps(const Profile& p) { return p.dp_steps; }
 int dsp_steps(const Profile& p) { return p.dsp_stage1_steps + p.dsp_stage2_steps; }
+
+// CPU-seconds on the development machine (2-vCPU Zen 5), at batch 256 and hidden 512: the
+// diffusion steps are dspbench_micro's medians with two processes side by side, one thread each,
+// as the sweep runs its cells (stage 1 7.5–8.0 ms, stage 2 14.6–15.4 ms; the sampling pass alone
+// on one thread); the BC slope is `dspbench train` at 200 vs 1200 BC steps.
+constexpr double kDiffusionStep = 0.0078;  // s per stage-1 / DP step, one core of two busy
+constexpr double kStage2Step = 0.0150;     // s per DSP stage-2 step (5-step sampling of the batch + kept-row update)
+constexpr double kBcStep = 0.0062;         // s per BC step (train slope)
+constexpr double kSamplePass = 0.0103;     // s per 5-step sampling pass on 256 samples
+constexpr double kBcCall = kBcStep / 3;    // forward only
+
+double bc_seconds(const Profile& p, bool) { return p.bc_steps * kBcStep; }
+double dp_seconds(const Profile& p, bool) { return p.dp_steps * kDiffusionStep; }
+// With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
+double dsp_seconds(const Profile& p, bool scored) {
+  return p.dsp_stage1_steps * kDiffusionStep + p.dsp_stage2_steps * (scored ? kStage2Step : kDiffusionStep);
+}
 }  // namespace
 
-const std::vector<MethodEntry>& method_registry() {
-  static const std::vector<MethodEntry> entries = {
-      {"bc", "behaviour cloning: MLP regression of actions (MSE), on D+D~", &make_bc_method, &bc_steps, "BC"},
-      {"dp", "diffusion policy on D+D~ unfiltered (the paper's 'Perturbed' column when N~>0)", &make_dp_method, &dp_steps, "DP"},
-      {"dsp", "Diffusion Stabilizer Policy: stage 1 on D, stage 2 on D+D~ filtered by the action error", &make_dsp_method,
-       &dsp_steps, "DSP"},
-      {"clean_only", "bound: the diffusion policy of dp on D alone (D~ thrown away)", &make_clean_only_method, &dp_steps, "Clean only"},
+Registry<MethodEntry>& method_registry() {
+  static Registry<MethodEntry> registry("method", {
+      {"bc", "behaviour cloning: MLP regression of actions (MSE), on D+D~", &make_bc_method, &bc_steps, "BC", "",
+       false, &bc_seconds, kBcCall},
+      {"dp", "diffusion policy on D+D~ unfiltered (the paper's 'Perturbed' column when N~>0)", &make_dp_method,
+       &dp_steps, "DP", "Perturbed", false, &dp_seconds, kSamplePass},
+      {"dsp", "Diffusion Stabilizer Policy: stage 1 on D, stage 2 on D+D~ filtered by the action error",
+       &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass},
+      {"clean_only", "bound: the diffusion policy of dp on D alone (D~ thrown away)", &make_clean_only_method,
+       &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass},
       {"oracle", "bound: the diffusion policy of dp on D+D~ less the transitions labelled perturbed (a perfect filter)",
-       &make_oracle_method, &dp_steps, "Oracle"},
-  };
-  return entries;
+       &make_oracle_method, &dp_steps, "Oracle", "", false, &dp_seconds, kSamplePass},
+  });
+  return registry;
 }
 
-const MethodEntry& find_method(const std::string& name) {
-  std::vector<std::string> known;
-  for (const auto& e : method_registry()) {
-    if (e.name == name) return e;
-    known.push_back(e.name);
-  }
-  DSP_DEMAND(false, unknown_name_message("method", name, known));
-  std::abort();  // not reached: DSP_DEMAND(false, …) throws
-}
+const MethodEntry& find_method(const std::string& name) { return method_registry().find(name); }
 
 std::unique_ptr<Method> make_method(const std::string& name) { return find_method(name).factory(); }
 

@@ -439,12 +439,12 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   if (artefact.kind == "figure") {
     std::set<std::string> logged;
     for (const auto& r : results)
-      if (r.method == "dsp" && r.status == "ok") logged.insert(r.config_hash);
+      if (method_filters(r.method) && r.status == "ok") logged.insert(r.config_hash);
     std::ostringstream data;
     data << "task,noise,threshold,mode,seed,step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,"
             "precision,kept_fraction,threshold_value,clean_set_scored\n";
     for (const auto& cell : artefact.cells) {
-      if (cell.config.method != "dsp" || !cell.skip_reason.empty()) continue;
+      if (!method_filters(cell.config.method) || !cell.skip_reason.empty()) continue;
       for (uint64_t seed : profile.seeds) {
         CellConfig c = cell.config;
         c.seed = seed;

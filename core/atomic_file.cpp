@@ -78,7 +78,7 @@ std::string write_temporary(const std::string& path, const std::string& content)
       const int saved = errno;
       ::close(fd);
       ::unlink(temporary.c_str());
-      DSP_DEMAND(false, "cannot write '" << path << "': " << std::strerror(saved));
+      DSP_FAIL("cannot write '" << path << "': " << std::strerror(saved));
     }
     written += static_cast<size_t>(n);
   }
@@ -86,12 +86,12 @@ std::string write_temporary(const std::string& path, const std::string& content)
     const int saved = errno;
     ::close(fd);
     ::unlink(temporary.c_str());
-    DSP_DEMAND(false, "cannot write '" << path << "': " << std::strerror(saved));
+    DSP_FAIL("cannot write '" << path << "': " << std::strerror(saved));
   }
   if (::close(fd) != 0) {
     const int saved = errno;
     ::unlink(temporary.c_str());
-    DSP_DEMAND(false, "cannot write '" << path << "': " << std::strerror(saved));
+    DSP_FAIL("cannot write '" << path << "': " << std::strerror(saved));
   }
   return temporary;
 }
@@ -135,7 +135,7 @@ void write_files_atomically(const std::vector<std::pair<std::string, std::string
     if (::rename(temporaries[i].c_str(), path.c_str()) != 0) {
       const int saved = errno;
       for (size_t j = i; j < files.size(); ++j) ::unlink(temporaries[j].c_str());
-      DSP_DEMAND(false, "cannot move the finished file into '" << path << "': " << std::strerror(saved));
+      DSP_FAIL("cannot move the finished file into '" << path << "': " << std::strerror(saved));
     }
     fsync_directory_of(std::filesystem::path(path));
   }

@@ -51,10 +51,9 @@ std::string data_directory() {
   }
   std::string list;
   for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t.string();
-  DSP_DEMAND(false, "cannot find dspbench's data (profiles/, grids/, paper/) for the executable in "
+  DSP_FAIL("cannot find dspbench's data (profiles/, grids/, paper/) for the executable in "
                         << exe_dir.string() << ": looked in " << list
                         << "; install with `cmake --install`, or set DSPBENCH_DATA_DIR");
-  return {};
 }
 
 std::string data_path(const std::string& relative) { return data_directory() + "/" + relative; }

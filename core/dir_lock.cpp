@@ -34,7 +34,7 @@ DirectoryLock::DirectoryLock(const std::string& dir, const std::string& name, co
     fd_ = -1;
     DSP_DEMAND(saved != EWOULDBLOCK, "results directory '" << dir << "' is in use by " << holder << " (lock " << path
                                                             << "); wait for it, or use another --results or --shard");
-    DSP_DEMAND(false, "cannot lock '" << dir << "' (" << path << "): " << std::strerror(saved));
+    DSP_FAIL("cannot lock '" << dir << "' (" << path << "): " << std::strerror(saved));
   }
   char host[256] = {0};
   ::gethostname(host, sizeof(host) - 1);

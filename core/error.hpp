@@ -32,6 +32,16 @@ namespace detail {
     }                                                         \
   } while (false)
 
+// Always throws; for a branch that only reports an error. The compiler knows it does not return,
+// so no return statement follows it.
+// Usage: DSP_FAIL("unknown mode '" << mode << "'");
+#define DSP_FAIL(message_stream)                                 \
+  ::dspbench::detail::raise([&] {                                \
+    std::ostringstream dsp_fail_oss_;                            \
+    dsp_fail_oss_ << message_stream;                             \
+    return dsp_fail_oss_.str();                                  \
+  }())
+
 #ifdef NDEBUG
 #define DSP_ASSERT(condition, message_stream) \
   do {                                        \

@@ -9,6 +9,7 @@
 #include "core/dataset.hpp"
 #include "core/profile.hpp"
 #include "core/provenance.hpp"
+#include "core/registry.hpp"
 #include "core/tensor.hpp"
 
 namespace dspbench {
@@ -94,19 +95,39 @@ class Method {
                                         const TrainOptions& options, Rng& rng, TrainOutcome& outcome) = 0;
 };
 
+// A method's registry entry: everything the harness, the cost model and the tables need to know
+// about it, so no file outside its own names it.
 struct MethodEntry {
   std::string name;
   std::string description;
   std::unique_ptr<Method> (*factory)();
   int (*planned_steps)(const Profile&);  // training steps of the profile's schedule
-  std::string label;                     // its column in tables (the grid says "Perturbed" for dp on a mix)
+  std::string label;                     // its column in tables
+  std::string mix_label;                 // its column when D̃ is not empty, if different (dp: "Perturbed")
+  // It filters D̃ in a stage 2: a cell's threshold and mode apply to it, it needs clean data for
+  // stage 1, and its rows carry filter metrics and a filter log.
+  bool filters = false;
+  // CPU-seconds of its training at batch 256 and hidden 512 (`scored`: stage 2 has samples to
+  // score), and of one policy call on 256 rows; the sweep's cost model scales both.
+  double (*train_seconds)(const Profile&, bool scored) = nullptr;
+  double call_seconds = 0;
+
+  const std::string& label_for(int perturbed_episodes) const {
+    return perturbed_episodes > 0 && !mix_label.empty() ? mix_label : label;
+  }
 };
 
+// Every method the suite knows, in presentation order (mutable only for add() at start-up: a
+// test's own method).
+Registry<MethodEntry>& method_registry();
 // The entry of `name`; throws Error naming the unknown method and suggesting the nearest name.
 const MethodEntry& find_method(const std::string& name);
-
-const std::vector<MethodEntry>& method_registry();
-// Throws Error naming the unknown method and suggesting the nearest name.
 std::unique_ptr<Method> make_method(const std::string& name);
+// Whether `name` is a registered method that filters (false for a name not registered, e.g. a
+// row of a results file written by another build).
+inline bool method_filters(const std::string& name) {
+  const MethodEntry* m = method_registry().lookup(name);
+  return m && m->filters;
+}
 
 }  // namespace dspbench

@@ -111,7 +111,7 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   } catch (const toml::parse_error& e) {
     std::ostringstream where;
     where << source << ":" << e.source().begin.line << ": " << e.description();
-    DSP_DEMAND(false, where.str());
+    DSP_FAIL(where.str());
   }
   static const std::set<std::string> known = {
       "name", "description", "seeds", "eval_episodes", "batch_size", "bc_steps", "dp_steps",
@@ -184,7 +184,7 @@ std::vector<std::string> profile_names() {
 Profile load_profile(const std::string& name_or_path) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
   const std::string path = is_path ? name_or_path : profiles_directory() + "/" + name_or_path + ".toml";
-  if (!is_path && !file_exists(path)) DSP_DEMAND(false, unknown_name_message("profile", name_or_path, profile_names()));
+  if (!is_path && !file_exists(path)) DSP_FAIL(unknown_name_message("profile", name_or_path, profile_names()));
   std::error_code ec;
   DSP_DEMAND(file_exists(path), "cannot read profile '" << path << "': "
                                                          << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));

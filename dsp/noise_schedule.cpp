@@ -18,8 +18,7 @@ constexpr double kCosineTMax = 0.9946;
 ScheduleKind parse_schedule(std::string_view name) {
   if (name == "linear") return ScheduleKind::kLinear;
   if (name == "cosine") return ScheduleKind::kCosine;
-  DSP_DEMAND(false, "unknown noise schedule '" << name << "' (expected linear or cosine)");
-  return ScheduleKind::kCosine;
+  DSP_FAIL("unknown noise schedule '" << name << "' (expected linear or cosine)");
 }
 
 std::string schedule_name(ScheduleKind kind) { return kind == ScheduleKind::kLinear ? "linear" : "cosine"; }

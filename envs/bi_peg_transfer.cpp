@@ -188,10 +188,9 @@ std::vector<BiWaypoint> BiPegTransferEnv::perturbed_waypoints(int perturbation, 
       return w;
     }
     default:
-      DSP_DEMAND(false, "BiPegTransfer has no perturbation "
+      DSP_FAIL("BiPegTransfer has no perturbation "
                             << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (double_grasp), 3 (miss_drop)");
   }
-  return w;
 }
 
 std::unique_ptr<Env> make_bi_peg_transfer() { return std::make_unique<BiPegTransferEnv>(); }

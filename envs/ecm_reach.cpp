@@ -17,9 +17,8 @@ const Vector3d kReachLow(0.45, -0.05, 0.60);
 const Vector3d kReachHigh(0.55, 0.05, 0.70);
 
 [[noreturn]] void no_perturbations(const std::string& task, int perturbation) {
-  DSP_DEMAND(false, task << " has no perturbation " << perturbation
+  DSP_FAIL(task << " has no perturbation " << perturbation
                          << ": the paper defines no trajectory perturbations for ECM tasks; only 0 (clean) is valid");
-  throw;  // unreachable
 }
 
 class EcmReachExpert : public Expert {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/registry.hpp"
 #include "core/tensor.hpp"
 
 namespace dspbench {
@@ -75,9 +76,14 @@ struct TaskEntry {
   std::string name;
   std::string description;
   std::unique_ptr<Env> (*factory)();
+  std::string category;     // the paper's grouping: "PSM", "Bi-PSM" or "ECM"
+  // CPU-seconds per env step (physics + expert), BM_EnvStep on the development machine; the
+  // sweep's cost model uses it. 0.0005 for a task not measured yet.
+  double step_seconds = 0.0005;
 };
 
-const std::vector<TaskEntry>& task_registry();
+// Mutable only for add() at start-up (see core/registry.hpp).
+Registry<TaskEntry>& task_registry();
 // Throws Error naming the unknown task and the nearest registered name.
 std::unique_ptr<Env> make_env(const std::string& name);
 const TaskSpec& task_spec(const std::string& name);

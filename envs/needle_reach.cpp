@@ -213,7 +213,7 @@ std::unique_ptr<Expert> NeedleReachEnv::make_expert(int perturbation, Rng& rng) 
       targets = {goal_ + random_offset(rng, 0.04, 0.08, 0.03), goal_};
       break;
     default:
-      DSP_DEMAND(false, "NeedleReach has no perturbation " << perturbation
+      DSP_FAIL("NeedleReach has no perturbation " << perturbation
                                                            << "; known: 0 (clean), 1 (didnt_reach), 2 (bad_reach)");
   }
   return std::make_unique<NeedleReachExpert>(*this, std::move(targets));

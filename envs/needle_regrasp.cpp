@@ -124,7 +124,7 @@ void NeedleRegraspEnv::prepare(Rng& rng) {
     simulate(240);
     if (holder() == 0) return;
   }
-  DSP_DEMAND(false, "NeedleRegrasp: PSM1 failed to grasp the needle in " << kMaxSetupAttempts << " setup attempts");
+  DSP_FAIL("NeedleRegrasp: PSM1 failed to grasp the needle in " << kMaxSetupAttempts << " setup attempts");
 }
 
 void NeedleRegraspEnv::sample_goal(Rng& rng) {
@@ -200,10 +200,9 @@ std::vector<BiWaypoint> NeedleRegraspEnv::perturbed_waypoints(int perturbation, 
       w[5].position[1] = offset_in_workspace(w[5].position[1], workspace_of(1), rng, 0.06, 0.10);
       return w;
     default:
-      DSP_DEMAND(false, "NeedleRegrasp has no perturbation "
+      DSP_FAIL("NeedleRegrasp has no perturbation "
                             << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (didnt_grasp), 3 (wrong_goal)");
   }
-  return w;
 }
 
 std::unique_ptr<Env> make_needle_regrasp() { return std::make_unique<NeedleRegraspEnv>(); }

@@ -170,10 +170,9 @@ std::vector<GraspWaypoint> PegTransferEnv::perturbed_waypoints(int perturbation,
       return w;
     }
     default:
-      DSP_DEMAND(false, "PegTransfer has no perturbation " << perturbation
+      DSP_FAIL("PegTransfer has no perturbation " << perturbation
                                                            << "; known: 0 (clean), 1 (bad_drag), 2 (double_grasp), 3 (miss_drop)");
   }
-  return w;
 }
 
 std::unique_ptr<Env> make_peg_transfer() { return std::make_unique<PegTransferEnv>(); }

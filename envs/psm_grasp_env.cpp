@@ -315,10 +315,9 @@ std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::
       clean[carry].position = offset_in_workspace(goal, rng, 0.06, 0.10) + Eigen::Vector3d(0, 0, 0.0102 * S);
       return clean;
     default:
-      DSP_DEMAND(false, task << " has no perturbation " << perturbation
+      DSP_FAIL(task << " has no perturbation " << perturbation
                              << "; known: 0 (clean), 1 (double_grasp), 2 (didnt_grasp), 3 (wrong_goal)");
   }
-  return clean;
 }
 
 }  // namespace dspbench

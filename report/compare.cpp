@@ -217,7 +217,7 @@ std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json
     try {
       j = nlohmann::json::parse(read_file(path));
     } catch (const nlohmann::json::exception& e) {
-      DSP_DEMAND(false, "cannot read benchmark results '" << path << "': " << e.what());
+      DSP_FAIL("cannot read benchmark results '" << path << "': " << e.what());
     }
     DSP_DEMAND(j.contains("benchmarks") && j["benchmarks"].is_array(),
                "cannot read benchmark results '" << path << "': no 'benchmarks' array (run with --benchmark_format=json)");

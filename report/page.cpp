@@ -77,9 +77,9 @@ std::vector<FilterPoint> parse_filter_log(const std::string& body, const std::st
       log.push_back(p);
     }
   } catch (const io::error::base& e) {
-    DSP_DEMAND(false, "cannot read filter log '" << path << "': " << e.what());
+    DSP_FAIL("cannot read filter log '" << path << "': " << e.what());
   } catch (const std::logic_error&) {  // std::stod: not a number, or out of range
-    DSP_DEMAND(false, "cannot read filter log '" << path << "': a value is not a number");
+    DSP_FAIL("cannot read filter log '" << path << "': a value is not a number");
   }
   return log;
 }

@@ -97,9 +97,9 @@ std::vector<ResultRecord> parse_results(const std::string& body, const std::stri
       filter_clean.clear(), kept.clear(), perturbed_kept.clear(), gamma.clear();
     }
   } catch (const io::error::base& e) {
-    DSP_DEMAND(false, "cannot read results '" << path << "': " << e.what());
+    DSP_FAIL("cannot read results '" << path << "': " << e.what());
   } catch (const std::logic_error&) {  // std::stoull/stoi: not a number, or out of range
-    DSP_DEMAND(false, "cannot read results '" << path << "': a seed or eval_episodes is not an integer");
+    DSP_FAIL("cannot read results '" << path << "': a seed or eval_episodes is not an integer");
   }
   return out;
 }
@@ -122,7 +122,7 @@ std::map<std::string, PaperValue> parse_reported(const std::string& body, const 
     std::string table, row, column, value, ci;
     while (in.read_row(table, row, column, value, ci)) out[reported_key(table, row, column)] = {value, ci};
   } catch (const io::error::base& e) {
-    DSP_DEMAND(false, "cannot read the paper's numbers '" << path << "': " << e.what());
+    DSP_FAIL("cannot read the paper's numbers '" << path << "': " << e.what());
   }
   return out;
 }

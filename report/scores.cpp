@@ -80,7 +80,7 @@ std::map<std::string, MethodScores> parse_scores(const std::string& file_text, c
       runs.push_back({seed, score, line});
     }
   } catch (const io::error::base& e) {
-    DSP_DEMAND(false, "cannot read scores '" << path << "': " << e.what());
+    DSP_FAIL("cannot read scores '" << path << "': " << e.what());
   }
   DSP_DEMAND(!raw.empty(), "cannot read scores '" << path << "': no score rows after the header");
   std::map<std::string, MethodScores> out;

@@ -1,16 +1,10 @@
-#include <algorithm>
-#include <cctype>
-#include <sstream>
-
-#include "core/error.hpp"
-#include "core/provenance.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
 namespace dspbench::thresholds {
 
-const std::vector<ThresholdEntry>& threshold_registry() {
+Registry<ThresholdEntry>& threshold_registry() {
   // A new threshold: implement it in its own file, declare it in thresholds.hpp, add one line.
-  static const std::vector<ThresholdEntry> registry = {
+  static Registry<ThresholdEntry> registry("threshold", {
       {"mean", "batch mean of the errors, mu (paper default, action-level noise)",
        &mean_threshold, false},
       {"strict", "mu - sigma (paper, trajectory-level noise); drops more samples",
@@ -22,29 +16,13 @@ const std::vector<ThresholdEntry>& threshold_registry() {
       {"gmm", "two-component Gaussian mixture on log(error), equal-posterior point",
        &gmm_threshold, true},
       {"kmeans", "two-means on log(error), midpoint of the centres", &kmeans_threshold, true},
-  };
+  });
   return registry;
 }
 
-std::vector<std::string> threshold_names() {
-  std::vector<std::string> names;
-  for (const ThresholdEntry& e : threshold_registry()) names.emplace_back(e.name);
-  return names;
-}
+std::vector<std::string> threshold_names() { return threshold_registry().names(); }
 
-const ThresholdEntry& find_threshold(std::string_view name) {
-  const std::vector<ThresholdEntry>& registry = threshold_registry();
-  for (const ThresholdEntry& e : registry)
-    if (e.name == name) return e;
-  const ThresholdEntry* nearest = &registry.front();
-  for (const ThresholdEntry& e : registry)
-    if (edit_distance(name, e.name) < edit_distance(name, nearest->name)) nearest = &e;
-  std::ostringstream known;
-  for (std::size_t i = 0; i < registry.size(); ++i) known << (i ? ", " : "") << registry[i].name;
-  DSP_DEMAND(false, "unknown threshold '" << name << "'; did you mean '" << nearest->name
-                                          << "'? Known thresholds: " << known.str());
-  return registry.front();  // unreachable
-}
+const ThresholdEntry& find_threshold(std::string_view name) { return threshold_registry().find(name); }
 
 double compute_threshold(std::string_view name, std::span<const double> errors) {
   const ThresholdEntry& entry = find_threshold(name);

@@ -18,6 +18,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+
+#include "core/registry.hpp"
 #include <vector>
 
 namespace dspbench::thresholds {
@@ -63,8 +65,8 @@ double kmeans_threshold(std::span<const double> errors);
 
 // ---- Registry ---------------------------------------------------------------------------
 
-// Every threshold the suite knows, in presentation order.
-const std::vector<ThresholdEntry>& threshold_registry();
+// Every threshold the suite knows, in presentation order (mutable only for add() at start-up).
+Registry<ThresholdEntry>& threshold_registry();
 std::vector<std::string> threshold_names();
 // Unknown name → dspbench::Error that names it, suggests the nearest known name and lists all.
 const ThresholdEntry& find_threshold(std::string_view name);

@@ -1,0 +1,121 @@
+// A method registered only in this file reaches the grid, the sweep, results.csv and an artefact
+// table with no edit anywhere else: adding a method is one file plus one registry line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "benchmark/grid.hpp"
+#include "benchmark/sweep.hpp"
+#include "core/file_format.hpp"
+#include "core/method.hpp"
+#include "core/profile.hpp"
+#include "core/rng.hpp"
+#include "tests/benchmark/command.hpp"
+
+namespace dspbench {
+namespace {
+
+// The mean of the training actions, whatever the observation: trains in no time, and no real
+// method is likely to be mistaken for it.
+class MeanActionPolicy : public Policy {
+ public:
+  explicit MeanActionPolicy(Eigen::RowVectorXf mean) : mean_(std::move(mean)) {}
+  void act(const MatRM& inputs, MatRM& actions, Rng&) override { actions = mean_.replicate(inputs.rows(), 1); }
+
+ private:
+  Eigen::RowVectorXf mean_;
+};
+
+class MeanAction : public Method {
+ public:
+  std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile&, const TrainOptions&,
+                                Rng&, TrainOutcome& outcome) override {
+    const Dataset all = clean.concatenated(perturbed);
+    outcome.options.emplace_back("mean_action.rows", std::to_string(all.actions.rows()));
+    return std::make_unique<MeanActionPolicy>(all.actions.colwise().mean());
+  }
+};
+
+std::unique_ptr<Method> make_mean_action() { return std::make_unique<MeanAction>(); }
+int no_steps(const Profile&) { return 0; }
+double no_seconds(const Profile&, bool) { return 0; }
+
+// The one registry line.
+const MethodEntry& kMeanAction = method_registry().add(
+    {"mean_action", "test only: the mean training action", &make_mean_action, &no_steps, "Mean action", "", false,
+     &no_seconds, 0});
+
+const char* kGrid = R"(
+[[artefact]]
+name = "with_test_method"
+kind = "table"
+  [[artefact.cells]]
+  tasks = ["NeedleReach"]
+  mixes = [[3, 0]]
+  methods = ["bc", "mean_action"]
+)";
+
+const char* kProfile = R"(
+name = "registered_method"
+description = "a test's own profile"
+seeds = [1]
+eval_episodes = 2
+batch_size = 16
+bc_steps = 10
+dp_steps = 10
+dsp_stage1_steps = 10
+dsp_stage2_steps = 10
+filter_log_every = 5
+hidden_dim = 32
+emb_dim = 16
+)";
+
+TEST(RegisteredMethod, AppearsInResultsAndInAnArtefactTable) {
+  ASSERT_EQ(find_method("mean_action").label, kMeanAction.label);
+  const Grid grid = parse_grid(kGrid, "with_test_method.toml");
+  const Profile profile = parse_profile(kProfile, "registered_method.toml");
+  const std::vector<PlannedCell> cells = plan_cells(grid, profile);
+  ASSERT_EQ(cells.size(), 2u);
+  std::vector<std::string> keys;
+  for (const auto& c : cells) {
+    EXPECT_EQ(c.skip_reason, "");
+    keys.push_back(c.key);
+  }
+  SweepOptions options;
+  options.results_dir = test_support::fresh_temp_dir("dspbench_registered_method");
+  options.quiet = true;
+  const SweepSummary summary = run_sweep(cells, keys, profile, options);
+  EXPECT_EQ(summary.computed, 2);
+  EXPECT_EQ(summary.failed, 0);
+
+  const std::string results = file_format::read_sealed(options.results_dir + "/results.csv", "results");
+  EXPECT_NE(results.find("\nNeedleReach,mean_action,3,0,none,none,none,1,"), std::string::npos) << results;
+  EXPECT_NE(results.find("mean_action.rows=150"), std::string::npos) << "NeedleReach: 3 episodes of 50 steps";
+
+  int missing = 0;
+  write_artefact(grid, "with_test_method", options.results_dir, profile, missing, /*compare_paper=*/false);
+  EXPECT_EQ(missing, 0);
+  const std::string table =
+      file_format::read_sealed(options.results_dir + "/artefacts/with_test_method.csv", "artefact");
+  std::istringstream lines(table);
+  std::string line;
+  int rows_with_label = 0;
+  while (std::getline(lines, line)) rows_with_label += line.find(",Mean action,") != std::string::npos;
+  EXPECT_GE(rows_with_label, 1) << table;
+  EXPECT_NE(table.find(",BC,"), std::string::npos) << table;
+  std::filesystem::remove_all(options.results_dir);
+}
+
+TEST(RegisteredMethod, ANameCannotBeRegisteredTwice) {
+  try {
+    method_registry().add({"mean_action", "again", &make_mean_action, &no_steps, "Again", "", false, &no_seconds, 0});
+    FAIL() << "a second 'mean_action' was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "internal: method 'mean_action' is registered twice");
+  }
+}
+
+}  // namespace
+}  // namespace dspbench
