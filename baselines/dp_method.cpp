@@ -8,7 +8,7 @@
 #include "baselines/diffusion_on.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
-#include "dsp/diffusion_policy.hpp"
+#include "diffusion/diffusion_policy.hpp"
 
 namespace dspbench {
 
@@ -18,23 +18,23 @@ std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, 
                                            const TrainOptions& train, Rng& rng, TrainOutcome& outcome) {
   DSP_DEMAND(mix.size() > 0, who << ": no training data (clean and perturbed sets are both empty)");
   const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
-  const dsp::DiffusionOptions options = dsp::diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
+  const diffusion::DiffusionOptions options = diffusion::diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
   Rng init_rng = rng.child("init");
-  auto model = std::make_shared<dsp::DiffusionModel>(options, profile.batch_size, init_rng);
-  dsp::record_diffusion_options(outcome, options, profile.normalization());
+  auto model = std::make_shared<diffusion::DiffusionModel>(options, profile.batch_size, init_rng);
+  diffusion::record_diffusion_options(outcome, options, profile.normalization());
   BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
-  dsp::CheckpointPolicy checkpoints(train.checkpoints, model, data);
+  diffusion::CheckpointPolicy checkpoints(train.checkpoints, model, data);
   Rng train_rng = rng.child("train");
   const int fault = fault_step("dp.weights");  // test hook (core/fault.hpp); -1 in real runs
   if (fault > 0 && fault < profile.dp_steps) {
-    if (dsp::train_unfiltered(*model, sampler, fault, 0, train_rng, outcome, &checkpoints)) {
+    if (diffusion::train_unfiltered(*model, sampler, fault, 0, train_rng, outcome, &checkpoints)) {
       model->parameters().values()[0] = std::numeric_limits<float>::quiet_NaN();
-      dsp::train_unfiltered(*model, sampler, profile.dp_steps - fault, fault, train_rng, outcome, &checkpoints);
+      diffusion::train_unfiltered(*model, sampler, profile.dp_steps - fault, fault, train_rng, outcome, &checkpoints);
     }
   } else {
-    dsp::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome, &checkpoints);
+    diffusion::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome, &checkpoints);
   }
-  return std::make_unique<dsp::DiffusionPolicy>(model, data.input_norm, data.action_norm);
+  return std::make_unique<diffusion::DiffusionPolicy>(model, data.input_norm, data.action_norm);
 }
 
 }  // namespace baselines

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "dsp/diffusion_model.hpp"
+#include "diffusion/diffusion_model.hpp"
 #include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
@@ -31,16 +31,16 @@ namespace {
 constexpr int kBatch = 256;
 
 struct Fixture {
-  dsp::DiffusionOptions options;
+  diffusion::DiffusionOptions options;
   MatRM obs, act, predicted;
   Rng rng{1};
-  std::unique_ptr<dsp::DiffusionModel> model;
+  std::unique_ptr<diffusion::DiffusionModel> model;
 
   Fixture(int obs_dim, int act_dim) {
     options.obs_dim = obs_dim;
     options.act_dim = act_dim;
     Rng init(2);
-    model = std::make_unique<dsp::DiffusionModel>(options, kBatch, init);
+    model = std::make_unique<diffusion::DiffusionModel>(options, kBatch, init);
     obs = MatRM::Random(kBatch, obs_dim);
     act = MatRM::Random(kBatch, act_dim);
     predicted.resize(kBatch, act_dim);

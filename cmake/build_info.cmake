@@ -16,8 +16,8 @@ endif()
 # Recomputed at every build, so new and deleted files count too.
 set(_digest_text "")
 file(GLOB_RECURSE _digest_files RELATIVE ${SOURCE_DIR}
-  ${SOURCE_DIR}/core/* ${SOURCE_DIR}/envs/* ${SOURCE_DIR}/data/* ${SOURCE_DIR}/nn/* ${SOURCE_DIR}/dsp/*
-  ${SOURCE_DIR}/baselines/* ${SOURCE_DIR}/benchmark/* ${SOURCE_DIR}/cmake/* ${SOURCE_DIR}/CMakeLists.txt)
+  ${SOURCE_DIR}/core/* ${SOURCE_DIR}/envs/* ${SOURCE_DIR}/data/* ${SOURCE_DIR}/nn/* ${SOURCE_DIR}/diffusion/*
+  ${SOURCE_DIR}/dsp/* ${SOURCE_DIR}/baselines/* ${SOURCE_DIR}/benchmark/* ${SOURCE_DIR}/cmake/* ${SOURCE_DIR}/CMakeLists.txt)
 list(SORT _digest_files)
 foreach(_file IN LISTS _digest_files)
   file(SHA256 ${SOURCE_DIR}/${_file} _hash)

@@ -13,7 +13,7 @@
 #include "core/fault.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
-#include "dsp/diffusion_policy.hpp"
+#include "diffusion/diffusion_policy.hpp"
 #include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
 #include "dsp/thresholds/thresholds.hpp"
@@ -22,7 +22,8 @@ namespace dspbench {
 
 namespace {
 
-using dsp::DiffusionModel;
+using diffusion::DiffusionModel;
+using namespace diffusion;
 using namespace dsp;
 
 // Filter counts over a window of stage-2 steps, closed into a FilterMetrics row. Only droppable

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """The speed comparison's PyTorch side: DSP's diffusion policy, as dspbench trains it, in PyTorch.
 
-The same network and step as benchmark/micro.cpp times (dsp/pearce_network.cpp,
-dsp/diffusion_model.cpp), written with stock PyTorch modules so that its time is what a PyTorch
+The same network and step as benchmark/micro.cpp times (diffusion/pearce_network.cpp,
+diffusion/diffusion_model.cpp), written with stock PyTorch modules so that its time is what a PyTorch
 user of this policy gets on the CPU:
 
   condition   obs (O) -> Linear(O, 128) -> LeakyReLU -> Linear(128, 128)

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "dsp/diffusion_model.hpp"
+#include "diffusion/diffusion_model.hpp"
 #include "nn/compute_threads.hpp"
 
 // Every heap allocation of the process is counted while g_counting is set: Eigen and
@@ -60,7 +60,7 @@ int posix_memalign(void** out, size_t alignment, size_t n) {
 }
 #endif
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 namespace {
 
 constexpr int kBatch = 256;
@@ -193,4 +193,4 @@ TEST(ComputeThreads, NoHeapAllocationInTheTrainingLoopAfterTheFirstStep) {
 }
 
 }  // namespace
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

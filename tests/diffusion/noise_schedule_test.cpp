@@ -2,9 +2,9 @@
 
 #include <array>
 
-#include "dsp/noise_schedule.hpp"
+#include "diffusion/noise_schedule.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 namespace {
 
 struct Row {
@@ -64,4 +64,4 @@ TEST(NoiseSchedule, RangesAndParsing) {
 }
 
 }  // namespace
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "dsp/diffusion_model.hpp"
+#include "diffusion/diffusion_model.hpp"
 #include "tests/nn/grad_check.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 namespace {
 
 MatRM uniform_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols) {
@@ -264,4 +264,4 @@ TEST(DiffusionModel, PaperSizeTimings) {
 }
 
 }  // namespace
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -1,4 +1,4 @@
-#include "dsp/pearce_network.hpp"
+#include "diffusion/pearce_network.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "nn/gemm.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 using nn::Activation;
 using nn::ConstRefRM;
@@ -320,4 +320,4 @@ void PearceNetwork::backward_params(nn::ParameterStore& store, const ConstRefRM&
   obs_in_.backward_params_part(store, as_frames(obs, to, config_.obs_dim), ws.d_frames, part, parts);
 }
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 enum class ScheduleKind { kLinear, kCosine };
 
@@ -42,4 +42,4 @@ struct DdpmCoefficients {
 
 DdpmCoefficients ddpm_coefficients(const NoiseSchedule& schedule, int steps);
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -6,9 +6,9 @@
 #include "core/batch_sampler.hpp"
 #include "core/dataset.hpp"
 #include "core/method.hpp"
-#include "dsp/diffusion_model.hpp"
+#include "diffusion/diffusion_model.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 // The profile's choices (width, schedule, EMA) on top of CleanDiffuser's defaults.
 DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim);
@@ -53,4 +53,4 @@ bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, i
 // Records a divergence at `step` if the loss or the weights are non-finite; returns true then.
 bool record_divergence(const DiffusionModel& model, float loss, int step, TrainOutcome& outcome);
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -1,4 +1,4 @@
-#include "dsp/diffusion_model.hpp"
+#include "diffusion/diffusion_model.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "core/number_text.hpp"
 #include "nn/compute_threads.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 namespace {
 
@@ -231,4 +231,4 @@ void DiffusionModel::denoise_rows(const nn::ParameterStore& weights, const MatRM
   }
 }
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -4,10 +4,10 @@
 #include <vector>
 
 #include "core/rng.hpp"
-#include "dsp/pearce_network.hpp"
+#include "diffusion/pearce_network.hpp"
 #include "tests/nn/grad_check.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 namespace {
 
 MatRM random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols, double scale = 1.0) {
@@ -110,4 +110,4 @@ TEST(PearceNetwork, BackwardMatchesFiniteDifferences) { check_network_gradient(1
 TEST(PearceNetwork, BackwardMatchesFiniteDifferencesWithHistory) { check_network_gradient(2); }
 
 }  // namespace
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -8,7 +8,7 @@
 #include "nn/layers.hpp"
 #include "nn/parameter_store.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 struct PearceConfig {
   int obs_dim = 0;    // per-frame observation size O
@@ -135,4 +135,4 @@ class PearceNetwork {
   Eigen::VectorXf frequencies_;  // positional-embedding frequencies f_k
 };
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

@@ -1,8 +1,8 @@
-#include "dsp/diffusion_policy.hpp"
+#include "diffusion/diffusion_policy.hpp"
 
 #include <cmath>
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim) {
   DiffusionOptions o;
@@ -57,4 +57,4 @@ bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, i
   return true;
 }
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

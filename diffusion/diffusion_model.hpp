@@ -9,12 +9,12 @@
 
 #include "core/rng.hpp"
 #include "core/tensor.hpp"
-#include "dsp/noise_schedule.hpp"
-#include "dsp/pearce_network.hpp"
+#include "diffusion/noise_schedule.hpp"
+#include "diffusion/pearce_network.hpp"
 #include "nn/optim.hpp"
 #include "nn/parameter_store.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 struct DiffusionOptions {
   int obs_dim = 0;
@@ -101,4 +101,4 @@ class DiffusionModel {
   MatRM x_, noise_;  // noise_: the noise of every step, stacked
 };
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion

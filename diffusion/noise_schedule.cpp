@@ -1,4 +1,4 @@
-#include "dsp/noise_schedule.hpp"
+#include "diffusion/noise_schedule.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "core/error.hpp"
 
-namespace dspbench::dsp {
+namespace dspbench::diffusion {
 
 namespace {
 constexpr double kLinearBeta0 = 0.1;
@@ -67,4 +67,4 @@ DdpmCoefficients ddpm_coefficients(const NoiseSchedule& schedule, int steps) {
   return c;
 }
 
-}  // namespace dspbench::dsp
+}  // namespace dspbench::diffusion
