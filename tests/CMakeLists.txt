@@ -43,7 +43,26 @@ add_test(NAME paper_sweep
 # incomplete, and that artefact's test fails, while the other artefacts are still written.
 set_tests_properties(paper_sweep PROPERTIES LABELS paper TIMEOUT 0 FIXTURES_SETUP paper_results
                      PASS_REGULAR_EXPRESSION "[0-9]+ cells: [0-9]+ cached, [0-9]+ computed, [0-9]+ failed")
-foreach(_artefact baselines noise_types filter_modes demo_counts mixes filter_curves thresholds strict_readings needle_reach)
+# One test per artefact the grid declares: the `name` that follows each [[artefact]] of
+# grids/paper.toml (the grid is the one list; editing it re-runs CMake).
+set(_paper_grid ${CMAKE_SOURCE_DIR}/grids/paper.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_paper_grid})
+file(STRINGS ${_paper_grid} _grid_lines REGEX "^(\\[\\[artefact\\]\\]|name = \"[A-Za-z0-9_]+\")")
+set(_paper_artefacts "")
+set(_in_artefact FALSE)
+foreach(_line IN LISTS _grid_lines)
+  if(_line MATCHES "^\\[\\[artefact\\]\\]")
+    set(_in_artefact TRUE)
+  elseif(_in_artefact AND _line MATCHES "^name = \"([A-Za-z0-9_]+)\"")
+    list(APPEND _paper_artefacts ${CMAKE_MATCH_1})
+    set(_in_artefact FALSE)
+  endif()
+endforeach()
+list(LENGTH _paper_artefacts _paper_artefact_count)
+if(_paper_artefact_count EQUAL 0)
+  message(FATAL_ERROR "${_paper_grid}: no [[artefact]] with a name line; the paper tests are made from them")
+endif()
+foreach(_artefact IN LISTS _paper_artefacts)
   add_test(NAME paper_${_artefact}
     COMMAND dspbench report --grid paper --profile ${DSPBENCH_PROFILE} --results ${_paper_results} --only ${_artefact})
   set_tests_properties(paper_${_artefact} PROPERTIES LABELS paper FIXTURES_REQUIRED paper_results)
