@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "core/cell_store.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/fault.hpp"
@@ -149,7 +150,7 @@ std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_
 static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
 int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys) {
-  const std::string cell_dir = results_dir + "/cells";
+  const CellStore cells(results_dir);
   std::vector<std::string> keys = grid_keys;
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
@@ -157,7 +158,7 @@ int write_results_csv(const std::string& results_dir, const std::vector<std::str
   int rows = 0;
   for (const auto& key : keys) {
     std::string h, row;
-    if (!read_cell_file(cell_dir + "/" + key + ".csv", key, h, row)) continue;
+    if (!read_cell_file(cells.row_path(key), key, h, row)) continue;
     if (header.empty()) header = h;
     if (h != header) continue;  // rows of another result format are not mixed in
     text += row + "\n";
@@ -171,7 +172,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
                        const Profile& profile, const SweepOptions& options) {
   SweepSummary summary;
   summary.total = static_cast<int>(cells.size());
-  const std::string cell_dir = options.results_dir + "/cells";
+  const CellStore store(options.results_dir);
+  const std::string& cell_dir = store.dir();
   make_directories(cell_dir);
   // Leftovers of writers killed mid-write (kill -9, a crash); live writers' temporaries stay.
   for (const std::string& dir : {options.results_dir, cell_dir, options.results_dir + "/artefacts",
@@ -188,7 +190,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       summary.skips.push_back(cell_label(c.config) + ": " + c.skip_reason);
       continue;
     }
-    const std::string path = cell_dir + "/" + c.key + ".csv";
+    const std::string path = store.row_path(c.key);
     std::string header, row;
     if (read_cell_file(path, c.key, header, row)) {
       if (cell_status(header, row) == "ok") {
@@ -252,7 +254,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
       // One unit: both temporaries are written before either is renamed, the row (with its done
       // marker) last, so a finished row implies its log and a full disk leaves neither.
-      const std::string row_path = cell_dir + "/" + cell.key + ".csv";
+      const std::string row_path = store.row_path(cell.key);
       std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
         file_format::add_sealed_files(files, filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log));
@@ -449,7 +451,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
         CellConfig c = cell.config;
         c.seed = seed;
         const std::string key = cell_key(c, profile);
-        const std::string path = results_dir + "/cells/" + key + ".filter.csv";
+        const std::string path = CellStore(results_dir).filter_log_path(key);
         if (!file_exists(path)) {
           DSP_DEMAND(!logged.count(key), "filter log '" << path << "' of a finished result in " << results_dir
                                                         << "/results.csv is missing; rerun dspbench sweep to recompute the cell");

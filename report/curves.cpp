@@ -69,12 +69,12 @@ std::vector<std::pair<int, double>> parse_curve(const std::string& body, const s
   return out;
 }
 
-std::vector<CurveSeries> read_curves(const std::string& cells_dir, const std::vector<ResultRecord>& results) {
+std::vector<CurveSeries> read_curves(const CellStore& cells, const std::vector<ResultRecord>& results) {
   std::map<std::string, CurveSeries> series;
   std::vector<std::string> order;
   for (const auto& r : results) {
     if (r.status != "ok" || r.config_hash.empty()) continue;
-    const std::string path = cells_dir + "/" + r.config_hash + ".curve.csv";
+    const std::string path = cells.curve_path(r.config_hash);
     if (!file_exists(path)) continue;
     const auto points = parse_curve(file_format::read_sealed(path, "curve"), path);
     const std::string key = r.task + "|" + setting_of(r) + "|" + r.method + "|" + r.threshold + "|" + r.mode +

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cell_store.hpp"
 #include "report/results_table.hpp"
 
 namespace dspbench::report {
@@ -28,9 +29,9 @@ struct CurveSeries {
 constexpr double kFlatTolerance = 0.1;
 constexpr size_t kMinCheckpoints = 5;
 
-// Reads cells_dir/<config_hash>.curve.csv of every ok row that has one. A present but unreadable
+// Reads cells.curve_path(config_hash) of every ok row that has one. A present but unreadable
 // curve is an Error naming the file and line.
-std::vector<CurveSeries> read_curves(const std::string& cells_dir, const std::vector<ResultRecord>& results);
+std::vector<CurveSeries> read_curves(const CellStore& cells, const std::vector<ResultRecord>& results);
 // One curve file's body (after its header line); `path` names it in errors. Pairs of (step, success rate).
 std::vector<std::pair<int, double>> parse_curve(const std::string& body, const std::string& path);
 

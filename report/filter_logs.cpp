@@ -1,4 +1,4 @@
-// The filter logs of a results directory's DSP cells (<cells>/<hash>.filter.csv), for the
+// The filter logs of a results directory's DSP cells (CellStore::filter_log_path), for the
 // recall and accuracy figures.
 #include "report/page.hpp"
 
@@ -15,11 +15,11 @@
 
 namespace dspbench::report {
 
-FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<ResultRecord>& results) {
+FilterLogs read_filter_logs(const CellStore& cells, const std::vector<ResultRecord>& results) {
   FilterLogs out;
   for (const auto& r : results) {
     if (r.method != "dsp" || r.config_hash.empty()) continue;
-    const std::string path = cells_dir + "/" + r.config_hash + ".filter.csv";
+    const std::string path = cells.filter_log_path(r.config_hash);
     if (!file_exists(path)) {
       // A finished DSP run that could drop samples always logs its filter: a lost log would
       // silently drop it from the figures. (A clean-only cell has nothing to filter and no log.)

@@ -87,8 +87,9 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const auto results = read_results(results_dir + "/results.csv");
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
   // Every input is read and checked before the first file is written.
-  const FilterLogs logs = read_filter_logs(results_dir + "/cells", results);
-  const std::vector<CurveSeries> curves = read_curves(results_dir + "/cells", results);
+  const CellStore cells(results_dir);
+  const FilterLogs logs = read_filter_logs(cells, results);
+  const std::vector<CurveSeries> curves = read_curves(cells, results);
   const std::string reported_path =
       !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
   const auto reported = paper_numbers(options.paper, reported_path);

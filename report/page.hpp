@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "report/claims.hpp"
+#include "core/cell_store.hpp"
 #include "report/results_table.hpp"
 
 namespace dspbench::report {
@@ -31,7 +32,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
                          const ReportOptions& options = {});
 
 // config_hash → filter log of every DSP row that has one (FilterLogs: report/claims.hpp).
-FilterLogs read_filter_logs(const std::string& cells_dir, const std::vector<ResultRecord>& results);
+FilterLogs read_filter_logs(const CellStore& cells, const std::vector<ResultRecord>& results);
 // One log's rows from its body (the text after the dspbench header line); `path` names it in errors.
 std::vector<FilterPoint> parse_filter_log(const std::string& body, const std::string& path);
 

@@ -111,7 +111,7 @@ TEST(ReportClaims, WholeTaskSetVerdictsFollowTheRuns) {
   const std::string dir = testing::fresh_dir("claims_full");
   testing::write_fake_results(dir, testing::plausible, 5, testing::kManipulationTasks);
   const auto results = read_results(dir + "/results.csv");
-  const auto logs = read_filter_logs(dir + "/cells", results);
+  const auto logs = read_filter_logs(CellStore(dir), results);
   const auto claims = check_claims(results, logs, 1, 1000);
   ASSERT_EQ(claims.size(), 8u);
   EXPECT_EQ(find_claim(claims, "outperforms the baselines").verdict, "reproduced");  // DSP ≈ 0.8 vs BC ≈ 0.7 at 100

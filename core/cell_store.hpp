@@ -1,0 +1,24 @@
+// A results directory's cell cache, in one place: every cell × seed is results/cells/<key>.csv
+// (one result row), with <key>.filter.csv (a DSP cell's filter log) and <key>.curve.csv (success
+// along training) beside it. The sweep writes through this layout and the report reads through
+// it, so neither spells out the other's paths.
+#pragma once
+
+#include <string>
+
+namespace dspbench {
+
+class CellStore {
+ public:
+  explicit CellStore(const std::string& results_dir) : dir_(results_dir + "/cells") {}
+
+  const std::string& dir() const { return dir_; }
+  std::string row_path(const std::string& key) const { return dir_ + "/" + key + ".csv"; }
+  std::string filter_log_path(const std::string& key) const { return dir_ + "/" + key + ".filter.csv"; }
+  std::string curve_path(const std::string& key) const { return dir_ + "/" + key + ".curve.csv"; }
+
+ private:
+  std::string dir_;
+};
+
+}  // namespace dspbench
