@@ -482,9 +482,9 @@ RenderedFiles render_tables(const std::string& results_dir, const std::string& p
   RenderedFiles rendered;
   for (const auto& spec : {report::needle_reach_table()}) {
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
-    const std::string csv = table_dir + "/" + spec.name + ".csv", tex = table_dir + "/" + spec.name + ".tex";
-    file_format::add_sealed_files(rendered, csv, "table", report::table_csv(cells));
-    file_format::add_sealed_files(rendered, tex, "table", report::table_latex(spec, cells, profile_name));
+    report::TableContext context;  // the sweep's captions name the profile only
+    context.profile = profile_name;
+    for (auto& file : report::table_files(spec, cells, context, table_dir)) rendered.push_back(std::move(file));
   }
   return rendered;
 }

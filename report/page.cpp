@@ -124,8 +124,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
-    file_format::write_sealed(table_dir + "/" + spec.name + ".csv", "table", table_csv(cells));
-    file_format::write_sealed(table_dir + "/" + spec.name + ".tex", "table", table_latex(spec, cells, context));
+    for (const auto& [path, text] : table_files(spec, cells, context, table_dir)) write_file_atomically(path, text);
     rep.files.push_back(table_dir + "/" + spec.name + ".csv");
     rep.files.push_back(table_dir + "/" + spec.name + ".tex");
     tables_html << "<section class=\"table\"><h3>" << html_escape(spec.name) << "</h3><p class=\"files\"><a href=\"tables/"

@@ -296,6 +296,14 @@ std::string caption_protocol(const TableContext& c) {
   return out.str();
 }
 
+std::vector<std::pair<std::string, std::string>> table_files(const TableSpec& spec, const std::vector<AggregatedCell>& cells,
+                                                             const TableContext& context, const std::string& dir) {
+  std::vector<std::pair<std::string, std::string>> files;
+  file_format::add_sealed_files(files, dir + "/" + spec.name + ".csv", "table", table_csv(cells));
+  file_format::add_sealed_files(files, dir + "/" + spec.name + ".tex", "table", table_latex(spec, cells, context));
+  return files;
+}
+
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile) {
   TableContext c;
   c.profile = profile;

@@ -128,6 +128,11 @@ std::string html_escape(const std::string& s);
 std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
 // The sentence every caption ends with: profile, seeds, episodes, what the interval is.
 std::string caption_protocol(const TableContext& context);
+// A table's files, DIR/<name>.csv and DIR/<name>.tex, as (path, sealed text) in write order: the one
+// writer of table files, for `dspbench sweep` and `report` (results/tables) and `dspbench page`
+// (results/report/tables).
+std::vector<std::pair<std::string, std::string>> table_files(const TableSpec& spec, const std::vector<AggregatedCell>& cells,
+                                                             const TableContext& context, const std::string& dir);
 
 // The issue-2 table: BC, Perturbed and DSP on NeedleReach, Gaussian (25,25) and 100 clean.
 TableSpec needle_reach_table();
