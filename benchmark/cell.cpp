@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/flat_rule.hpp"
 #include "core/fault.hpp"
 #include "core/number_text.hpp"
 #include "core/rng.hpp"
@@ -112,19 +113,10 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   // so a checkpoint at the last step is the final evaluation.
   const MethodEntry& method = find_method(config.method);
   std::vector<CurvePoint> curve;
-  EvalResult last_checkpoint;
   train_options.checkpoints.every = profile.eval_every;
   train_options.checkpoints.at = [&](int step, Policy& current) {
     Rng policy_rng(derive_seed(config.seed, "eval.policy"));
-    last_checkpoint = evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng);
-    CurvePoint p;
-    p.step = step;
-    p.episodes = last_checkpoint.episodes;
-    p.successes = last_checkpoint.successes;
-    p.non_finite_episodes = last_checkpoint.non_finite_episodes;
-    p.mean_return = last_checkpoint.mean_return;
-    p.non_finite_action_step = last_checkpoint.non_finite_action_step;
-    curve.push_back(p);
+    curve.push_back({step, evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng)});
     return !(profile.curve_stop_flat > 0 && curve_is_flat(curve, profile.curve_stop_flat, method.planned_steps(profile)));
   };
   Rng method_rng(derive_seed(config.seed, "method"));
@@ -133,7 +125,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
 
   EvalResult eval;
   if (!outcome.diverged && !curve.empty() && curve.back().step == outcome.steps) {
-    eval = last_checkpoint;
+    eval = curve.back().eval;
   } else if (!outcome.diverged) {
     Rng policy_rng(derive_seed(config.seed, "eval.policy"));
     eval = evaluate_policy(config.task, *policy, profile.eval_episodes, config.seed, threads, policy_rng);
@@ -200,22 +192,19 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
 }
 
 bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int planned_steps) {
-  if (curve.size() < 3 || 2L * curve.back().step <= planned_steps) return false;
-  double low = 1, high = 0;
-  for (size_t i = curve.size() - 3; i < curve.size(); ++i) {
-    low = std::min(low, curve[i].success_rate());
-    high = std::max(high, curve[i].success_rate());
-  }
-  return high - low <= tolerance + 1e-12;
+  if (curve.empty() || 2L * curve.back().step <= planned_steps) return false;
+  std::vector<double> rates;
+  for (const CurvePoint& p : curve) rates.push_back(p.success_rate());
+  return last_values_within(rates, tolerance);
 }
 
 std::string curve_csv(const std::vector<CurvePoint>& curve) {
   std::ostringstream out;
   out << "step,episodes,successes,success_rate,mean_return,non_finite_episodes,non_finite_action_step\n";
   for (const auto& p : curve)
-    out << p.step << "," << p.episodes << "," << p.successes << "," << fixed(p.success_rate(), 4) << ","
-        << fixed(p.mean_return, 4) << "," << p.non_finite_episodes << ","
-        << (p.non_finite_action_step > 0 ? std::to_string(p.non_finite_action_step) : "") << "\n";
+    out << p.step << "," << p.eval.episodes << "," << p.eval.successes << "," << fixed(p.success_rate(), 4) << ","
+        << fixed(p.eval.mean_return, 4) << "," << p.eval.non_finite_episodes << ","
+        << (p.eval.non_finite_action_step > 0 ? std::to_string(p.eval.non_finite_action_step) : "") << "\n";
   return out.str();
 }
 

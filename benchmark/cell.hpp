@@ -8,6 +8,7 @@
 #include "core/method.hpp"
 #include "core/profile.hpp"
 #include "core/provenance.hpp"
+#include "benchmark/evaluator.hpp"
 
 namespace dspbench {
 
@@ -37,12 +38,9 @@ struct ResultRow {
 // One checkpoint of success along training (Profile::eval_every).
 struct CurvePoint {
   int step = 0;
-  int episodes = 0;
-  int successes = 0;
-  int non_finite_episodes = 0;
-  double mean_return = 0;
-  int non_finite_action_step = -1;  // the policy returned NaN/Inf: the point is scored 0
-  double success_rate() const { return non_finite_action_step > 0 || !episodes ? 0.0 : double(successes) / episodes; }
+  EvalResult eval;
+  // A policy that returned NaN/Inf scores 0, as the row of a failed run does.
+  double success_rate() const { return eval.non_finite_action_step > 0 ? 0.0 : eval.success_rate(); }
 };
 
 struct CellRun {

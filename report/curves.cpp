@@ -7,6 +7,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/flat_rule.hpp"
 #include "core/number_text.hpp"
 
 namespace dspbench::report {
@@ -33,12 +34,9 @@ std::vector<std::pair<int, double>> CurveSeries::means() const {
 bool CurveSeries::flat(double tolerance) const {
   const auto m = means();
   if (m.size() < kMinCheckpoints) return false;
-  double low = 1, high = 0;
-  for (size_t i = m.size() - 3; i < m.size(); ++i) {
-    low = std::min(low, m[i].second);
-    high = std::max(high, m[i].second);
-  }
-  return high - low <= tolerance + 1e-12;
+  std::vector<double> values;
+  for (const auto& [step, mean] : m) values.push_back(mean);
+  return last_values_within(values, tolerance);
 }
 
 std::string CurveSeries::describe_tail() const {

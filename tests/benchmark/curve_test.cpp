@@ -38,17 +38,17 @@ TEST(Curves, CheckpointsLeaveTheRunUnchanged) {
                                "stage2_kept_fraction"})
       EXPECT_EQ(plain.row.get(column), curved.row.get(column)) << method << " " << column;
     EXPECT_EQ(curved.curve.back().step, 20);
-    EXPECT_EQ(std::to_string(curved.curve.back().successes), curved.row.get("successes")) << method;
+    EXPECT_EQ(std::to_string(curved.curve.back().eval.successes), curved.row.get("successes")) << method;
     EXPECT_EQ(curved.curve.front().step, 5);
-    EXPECT_EQ(curved.curve.front().episodes, 2);
+    EXPECT_EQ(curved.curve.front().eval.episodes, 2);
   }
 }
 
 CurvePoint point(int step, int successes) {
   CurvePoint p;
   p.step = step;
-  p.episodes = 10;
-  p.successes = successes;
+  p.eval.episodes = 10;
+  p.eval.successes = successes;
   return p;
 }
 
@@ -61,7 +61,7 @@ TEST(Curves, AFlatCurveIsThreeCheckpointsWithinTheTolerancePastHalfTheSchedule) 
   EXPECT_TRUE(curve_is_flat(zero, 0.1, 40));
   EXPECT_FALSE(curve_is_flat({point(30, 0), point(40, 0)}, 0.1, 40));
   CurvePoint failed = point(40, 9);
-  failed.non_finite_action_step = 3;  // scored 0
+  failed.eval.non_finite_action_step = 3;  // scored 0
   EXPECT_FALSE(curve_is_flat({point(20, 9), point(30, 9), failed}, 0.1, 40));
 }
 
@@ -77,7 +77,7 @@ TEST(Curves, AFlatCurveStopsTrainingAndTheRowSaysSo) {
 
 TEST(Curves, CurveCsvHasOneRowPerCheckpoint) {
   CurvePoint failed = point(20, 3);
-  failed.non_finite_action_step = 7;
+  failed.eval.non_finite_action_step = 7;
   EXPECT_EQ(curve_csv({point(10, 4), failed}),
             "step,episodes,successes,success_rate,mean_return,non_finite_episodes,non_finite_action_step\n"
             "10,10,4,0.4000,0.0000,0,\n20,10,3,0.0000,0.0000,0,7\n");
