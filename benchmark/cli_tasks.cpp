@@ -109,10 +109,7 @@ Subcommand add_expert(CLI::App& app) {
               demo.perturbed_episodes = a->perturbed;
               demo.noise = a->perturbed > 0 ? a->noise : "none";
               demo.perturb_share = profile.perturb_share;
-              // Dataset files do not record where the noise acted: they hold the default reading only.
-              DSP_DEMAND(profile.action_noise == "executed",
-                         "--save: profile '" << profile.name << "' has action_noise = '" << profile.action_noise
-                                             << "'; dataset files hold executed-noise demonstrations only");
+              demand_dataset_file_reading("--save", profile.name, profile.action_noise);
               demo.seed = a->seed;
               demo.threads = a->threads;
               const DemoSet demos = generate_demonstrations(demo);

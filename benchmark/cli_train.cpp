@@ -52,9 +52,7 @@ Subcommand add_train(CLI::App& app) {
             a->cell.validate();
             std::unique_ptr<DemoSet> given;
             if (!a->dataset.empty()) {
-              DSP_DEMAND(profile.action_noise == "executed",
-                         "--dataset: profile '" << profile.name << "' has action_noise = '" << profile.action_noise
-                                                << "'; dataset files hold executed-noise demonstrations only");
+              demand_dataset_file_reading("--dataset", profile.name, profile.action_noise);
               const DatasetFile file = read_dataset_file(a->dataset);
               DSP_DEMAND(file.task == a->cell.task, "dataset '" << a->dataset << "' holds " << file.task
                                                                 << " demonstrations, not " << a->cell.task);

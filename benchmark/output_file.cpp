@@ -68,4 +68,10 @@ void demand_output_path(const std::string& flag, const std::string& path, const 
   remove_stale_temporaries(dir);
 }
 
+void demand_dataset_file_reading(const std::string& flag, const std::string& profile_name,
+                                 const std::string& action_noise) {
+  DSP_DEMAND(action_noise == "executed", flag << ": profile '" << profile_name << "' has action_noise = '" << action_noise
+                                              << "'; dataset files hold executed-noise demonstrations only");
+}
+
 }  // namespace dspbench

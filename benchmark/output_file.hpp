@@ -14,4 +14,10 @@ namespace dspbench {
 void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
                         const std::vector<std::string>& inputs = {});
 
+// Dataset files do not record where the noise acted, so they hold the default reading only
+// (action_noise = "executed"); throws Error naming `flag` (--dataset, --save) and the profile
+// otherwise.
+void demand_dataset_file_reading(const std::string& flag, const std::string& profile_name,
+                                 const std::string& action_noise);
+
 }  // namespace dspbench
