@@ -239,6 +239,25 @@ TEST(BadInput, DatasetFilesAreVersionedAndHoldOnlySoManyEpisodes) {
   }
 }
 
+TEST(BadInput, DatasetFilesRefuseTheRecordedReadingOfActionNoise) {
+  const std::string dir = temp_dir("dataset_reading");
+  const std::string data = dir + "/reach.dataset", recorded = dir + "/recorded.toml";
+  write_file_atomically(recorded, "seeds = [1]\naction_noise = \"recorded\"\n");
+  const CommandResult save = run("expert --task NeedleReach --episodes 2 --profile " + recorded + " --save " + data);
+  EXPECT_EQ(save.exit_code, 2) << save.out;
+  EXPECT_NE(save.out.find("--save: profile 'recorded' has action_noise = 'recorded'; dataset files hold executed-noise "
+                          "demonstrations only"),
+            std::string::npos)
+      << save.out;
+  EXPECT_FALSE(file_exists(data));
+  ASSERT_EQ(run("expert --task NeedleReach --episodes 2 --save " + data).exit_code, 0);
+  const CommandResult train = run("train --task NeedleReach --method bc --clean 2 --seed 1 --profile " + recorded +
+                                  " --dataset " + data + " --out " + dir + "/row.csv");
+  EXPECT_EQ(train.exit_code, 2) << train.out;
+  EXPECT_NE(train.out.find("--dataset: profile 'recorded' has action_noise = 'recorded'"), std::string::npos) << train.out;
+  EXPECT_FALSE(file_exists(dir + "/row.csv"));
+}
+
 TEST(BadInput, CorruptOrNewerResultFilesAreNamed) {
   const std::string dir = temp_dir("corrupt");
   ASSERT_EQ(run(kBc + " --out " + dir + "/results.csv").exit_code, 0);
