@@ -82,7 +82,7 @@ std::vector<CurveSeries> read_curves(const CellStore& cells, const std::vector<R
       CurveSeries& s = series[key];
       s.task = r.task;
       s.setting = setting_of(r);
-      s.method = r.method + (r.method == "dsp" && r.threshold != "mean" ? " " + r.threshold : "") +
+      s.method = r.method + (r.filtered() && r.threshold != "mean" ? " " + r.threshold : "") +
                  (r.mode == "offline" ? " offline" : "") + (r.filter_clean ? " clean-too" : "");
     }
     CurveSeries& s = series[key];

@@ -18,7 +18,7 @@ namespace dspbench::report {
 FilterLogs read_filter_logs(const CellStore& cells, const std::vector<ResultRecord>& results) {
   FilterLogs out;
   for (const auto& r : results) {
-    if (r.method != "dsp" || r.config_hash.empty()) continue;
+    if (!r.filtered() || r.config_hash.empty()) continue;
     const std::string path = cells.filter_log_path(r.config_hash);
     if (!file_exists(path)) {
       // A finished DSP run that could drop samples always logs its filter: a lost log would

@@ -55,7 +55,7 @@ void push_unique(std::vector<T>& v, const T& x) {
 bool cell_matches(const TableCell& cell, const ResultRecord& r, const std::string& task) {
   return r.task == task && r.method == cell.method && r.clean == cell.clean && r.perturbed == cell.perturbed &&
          r.noise == cell.noise_of(task) &&
-         (r.method != "dsp" ||
+         (!r.filtered() ||
           (r.threshold == cell.threshold && r.mode == cell.mode && r.filter_clean == cell.filter_clean));
 }
 
@@ -66,7 +66,7 @@ std::vector<std::string> filter_collapses(const std::vector<ResultRecord>& resul
   };
   std::map<std::string, Sums> by_setting;
   for (const auto& r : results) {
-    if (r.method != "dsp" || !std::isfinite(r.stage2_kept_fraction)) continue;
+    if (!r.filtered() || !std::isfinite(r.stage2_kept_fraction)) continue;
     Sums& s = by_setting[r.task + ", " + r.noise + " (" + std::to_string(r.clean) + "," + std::to_string(r.perturbed) +
                          "), " + r.threshold + ", " + r.mode + (r.filter_clean ? ", D filtered too" : "")];
     ++s.runs;

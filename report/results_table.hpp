@@ -22,6 +22,10 @@ struct ResultRecord {
   // is read as the default, only D̃), and what stage 2 kept (NaN when absent or not DSP).
   bool filter_clean = false;
   double stage2_kept_fraction = NAN, stage2_perturbed_kept_fraction = NAN, stage2_threshold = NAN;
+  // A row of a method with a stage-2 filter (DSP, or any method registered with `filters`): the
+  // suite writes threshold and mode "none" for every other method, so the report needs no list of
+  // method names to tell them apart.
+  bool filtered() const { return mode != "none"; }
 };
 
 // Reads a results CSV written by the suite; errors name the file and the line.
