@@ -8,6 +8,7 @@ std::unique_ptr<Method> make_dp_method();
 std::unique_ptr<Method> make_dsp_method();
 std::unique_ptr<Method> make_clean_only_method();
 std::unique_ptr<Method> make_oracle_method();
+std::unique_ptr<Method> make_dsp_oracle_method();
 
 namespace {
 int bc_steps(const Profile& p) { return p.bc_steps; }
@@ -30,6 +31,7 @@ double dp_seconds(const Profile& p, bool) { return p.dp_steps * kDiffusionStep; 
 double dsp_seconds(const Profile& p, bool scored) {
   return p.dsp_stage1_steps * kDiffusionStep + p.dsp_stage2_steps * (scored ? kStage2Step : kDiffusionStep);
 }
+double dsp_unscored_seconds(const Profile& p, bool) { return dsp_seconds(p, false); }
 }  // namespace
 
 Registry<MethodEntry>& method_registry() {
@@ -44,6 +46,8 @@ Registry<MethodEntry>& method_registry() {
        &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass},
       {"oracle", "bound: the diffusion policy of dp on D+D~ less the transitions labelled perturbed (a perfect filter)",
        &make_oracle_method, &dp_steps, "Oracle", "", false, &dp_seconds, kSamplePass},
+      {"dsp_oracle", "not the paper's: DSP's two stages with a perfect filter (stage 2 leaves out D~'s samples labelled perturbed)",
+       &make_dsp_oracle_method, &dsp_steps, "DSP, oracle filter", "", false, &dsp_unscored_seconds, kSamplePass},
   });
   return registry;
 }

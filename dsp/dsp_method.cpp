@@ -210,10 +210,38 @@ void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng&
   }
 }
 
+// Not the paper's: DSP's schedule with a perfect filter ("dsp_oracle"). Stage 2 draws the same
+// mixed batches as online DSP, and the samples of D̃ labelled perturbed leave the loss; nothing is
+// scored. Against "dsp" it says what the threshold filter loses, against "oracle" (the same
+// filter, one stage on the kept set) what the schedule does.
+void stage2_oracle(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+  outcome.options.emplace_back("dsp.stage2", "oracle: the samples of D~ labelled perturbed leave the loss");
+  const int batch = st.profile.batch_size;
+  BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
+  std::vector<float> weights(batch);
+  for (int s = 0; s < st.profile.dsp_stage2_steps; ++s) {
+    const int step = st.profile.dsp_stage1_steps + s + 1;
+    sampler.draw(train_rng);
+    for (int b = 0; b < batch; ++b) {
+      const bool drop = sampler.from_perturbed(b) && sampler.perturbed()[b];
+      weights[b] = drop ? 0.0f : 1.0f;
+      tally(outcome.stage2, !drop, sampler.from_perturbed(b));
+    }
+    const float loss = model.train_step(sampler.inputs(), sampler.actions(), weights.data(), train_rng);
+    outcome.final_loss = loss;
+    ++outcome.steps;
+    if (record_divergence(model, loss, step, outcome)) return;
+    if (st.checkpoints && !st.checkpoints->keep_training(step, outcome)) return;
+  }
+}
+
 class DiffusionStabilizer : public Method {
  public:
+  explicit DiffusionStabilizer(bool oracle_filter = false) : oracle_filter_(oracle_filter) {}
+
   std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
                                 const TrainOptions& filter, Rng& rng, TrainOutcome& outcome) override {
+    if (oracle_filter_) return train_with_oracle_filter(clean, perturbed, profile, filter, rng, outcome);
     DSP_DEMAND(clean.size() > 0, "dsp: stage 1 needs clean demonstrations (--clean must be positive)");
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
@@ -244,10 +272,31 @@ class DiffusionStabilizer : public Method {
     else stage2_online(*model, st, score_rng, train_rng, outcome);
     return policy();
   }
+
+ private:
+  bool oracle_filter_;
+
+  std::unique_ptr<Policy> train_with_oracle_filter(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
+                                                   const TrainOptions& options, Rng& rng, TrainOutcome& outcome) {
+    DSP_DEMAND(clean.size() > 0, "dsp_oracle: stage 1 needs clean demonstrations (--clean must be positive)");
+    const Dataset mix = clean.concatenated(perturbed);
+    const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
+    const DiffusionOptions diffusion = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
+    Rng init_rng = rng.child("init");
+    auto model = std::make_shared<DiffusionModel>(diffusion, profile.batch_size, init_rng);
+    CheckpointPolicy checkpoints(options.checkpoints, model, data);
+    const Stage2 st{data, profile, options, thresholds::find_threshold("mean"), clean.size(), &checkpoints};
+    record_diffusion_options(outcome, diffusion, profile.normalization());
+    outcome.options.emplace_back("dsp.filter", "oracle (the transitions labelled perturbed); not the paper's");
+    Rng train_rng = rng.child("train");
+    if (train_stage1(*model, st, train_rng, outcome)) stage2_oracle(*model, st, train_rng, outcome);
+    return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm);
+  }
 };
 
 }  // namespace
 
 std::unique_ptr<Method> make_dsp_method() { return std::make_unique<DiffusionStabilizer>(); }
+std::unique_ptr<Method> make_dsp_oracle_method() { return std::make_unique<DiffusionStabilizer>(/*oracle_filter=*/true); }
 
 }  // namespace dspbench

@@ -6,6 +6,7 @@
 
 namespace dspbench {
 std::unique_ptr<Method> make_dsp_method();  // dsp/dsp_method.cpp (registered in benchmark/methods.cpp)
+std::unique_ptr<Method> make_dsp_oracle_method();  // the same file
 namespace {
 
 // `rows` transitions of one episode with inputs in [-1, 1] and the given constant action.
@@ -150,6 +151,36 @@ TEST(DspMethod, OfflineScoresOnlyThePerturbedSet) {
   EXPECT_EQ(outcome.stage2.samples, 120);
   EXPECT_EQ(outcome.stage2.kept - outcome.stage2.perturbed_set_kept, 80);  // all of D
   EXPECT_TRUE(has_option(outcome, "dsp.gamma_over", "D~, scored once"));
+}
+
+// dsp_oracle's stage 2 leaves out exactly the samples of D̃ labelled perturbed: D's samples and
+// D̃'s unlabelled ones are all kept, and with no labels nothing is dropped.
+TEST(DspMethod, TheOracleFilterDropsExactlyTheLabelledSamplesOfThePerturbedSet) {
+  Profile profile = load_profile("smoke");
+  profile.dsp_stage1_steps = 5;
+  profile.dsp_stage2_steps = 20;
+  Rng data_rng(5);
+  const Dataset clean = constant_actions(64, 0.0f, false, data_rng);
+  Dataset perturbed = constant_actions(64, 0.5f, true, data_rng);
+  for (int i = 0; i < 32; ++i) perturbed.perturbed[i] = 0;  // the first half of D̃ is not labelled perturbed
+  for (const bool labelled : {true, false}) {
+    Dataset d_tilde = perturbed;
+    if (!labelled) d_tilde.perturbed.assign(64, 0);
+    Rng rng(9);
+    TrainOutcome outcome;
+    auto policy = make_dsp_oracle_method()->train(clean, d_tilde, profile, TrainOptions{}, rng, outcome);
+    ASSERT_NE(policy, nullptr);
+    EXPECT_EQ(outcome.steps, 25);
+    const Stage2Summary& s2 = outcome.stage2;
+    EXPECT_EQ(s2.samples, 20L * profile.batch_size);
+    EXPECT_EQ(s2.samples - s2.kept, s2.perturbed_set - s2.perturbed_set_kept) << "only D~'s samples are dropped";
+    if (labelled) {
+      EXPECT_GT(s2.perturbed_set_kept, 0);                  // D~'s unlabelled half stays
+      EXPECT_LT(s2.perturbed_set_kept, s2.perturbed_set);   // its labelled half leaves
+    } else {
+      EXPECT_EQ(s2.kept, s2.samples);
+    }
+  }
 }
 
 }  // namespace
