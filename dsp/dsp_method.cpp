@@ -235,6 +235,29 @@ void stage2_oracle(DiffusionModel& model, const Stage2& st, Rng& train_rng, Trai
   }
 }
 
+// What every variant trains: the normalised mix (D first, then D̃), the model, and its checkpoints.
+struct Training {
+  NormalizedDataset data;
+  DiffusionOptions options;
+  std::shared_ptr<DiffusionModel> model;
+  CheckpointPolicy checkpoints;
+
+  Training(const Dataset& mix, const Profile& profile, const TrainOptions& train, const Rng& rng, TrainOutcome& outcome)
+      : data(NormalizedDataset::fit(mix, profile.normalization())),
+        options(diffusion_options_for(profile, mix.input_dim(), mix.act_dim())),
+        model(new_model(options, profile, rng)),
+        checkpoints(train.checkpoints, model, data) {
+    record_diffusion_options(outcome, options, profile.normalization());
+  }
+  std::unique_ptr<Policy> policy() const { return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm); }
+
+ private:
+  static std::shared_ptr<DiffusionModel> new_model(const DiffusionOptions& options, const Profile& profile, const Rng& rng) {
+    Rng init_rng = rng.child("init");
+    return std::make_shared<DiffusionModel>(options, profile.batch_size, init_rng);
+  }
+};
+
 class DiffusionStabilizer : public Method {
  public:
   explicit DiffusionStabilizer(bool oracle_filter = false) : oracle_filter_(oracle_filter) {}
@@ -245,14 +268,9 @@ class DiffusionStabilizer : public Method {
     DSP_DEMAND(clean.size() > 0, "dsp: stage 1 needs clean demonstrations (--clean must be positive)");
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
-    const Dataset mix = clean.concatenated(perturbed);
-    const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
-    const DiffusionOptions options = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
-    Rng init_rng = rng.child("init");
-    auto model = std::make_shared<DiffusionModel>(options, profile.batch_size, init_rng);
-    CheckpointPolicy checkpoints(filter.checkpoints, model, data);
-    const Stage2 st{data, profile, filter, thresholds::find_threshold(filter.threshold), clean.size(), &checkpoints};
-    record_diffusion_options(outcome, options, profile.normalization());
+    const thresholds::ThresholdEntry& threshold = thresholds::find_threshold(filter.threshold);
+    Training t(clean.concatenated(perturbed), profile, filter, rng, outcome);
+    const Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints};
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
@@ -264,13 +282,13 @@ class DiffusionStabilizer : public Method {
     outcome.has_filter = true;
 
     Rng train_rng = rng.child("train");
-    auto policy = [&] { return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm); };
-    if (!train_stage1(*model, st, train_rng, outcome)) return policy();
+    DiffusionModel& model = *t.model;
+    if (!train_stage1(model, st, train_rng, outcome)) return t.policy();
     Rng score_rng = rng.child("score");
-    if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(*model, st, train_rng, outcome);
-    else if (filter.mode == "offline") stage2_offline(*model, st, score_rng, train_rng, outcome);
-    else stage2_online(*model, st, score_rng, train_rng, outcome);
-    return policy();
+    if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(model, st, train_rng, outcome);
+    else if (filter.mode == "offline") stage2_offline(model, st, score_rng, train_rng, outcome);
+    else stage2_online(model, st, score_rng, train_rng, outcome);
+    return t.policy();
   }
 
  private:
@@ -279,18 +297,13 @@ class DiffusionStabilizer : public Method {
   std::unique_ptr<Policy> train_with_oracle_filter(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
                                                    const TrainOptions& options, Rng& rng, TrainOutcome& outcome) {
     DSP_DEMAND(clean.size() > 0, "dsp_oracle: stage 1 needs clean demonstrations (--clean must be positive)");
-    const Dataset mix = clean.concatenated(perturbed);
-    const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
-    const DiffusionOptions diffusion = diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
-    Rng init_rng = rng.child("init");
-    auto model = std::make_shared<DiffusionModel>(diffusion, profile.batch_size, init_rng);
-    CheckpointPolicy checkpoints(options.checkpoints, model, data);
-    const Stage2 st{data, profile, options, thresholds::find_threshold("mean"), clean.size(), &checkpoints};
-    record_diffusion_options(outcome, diffusion, profile.normalization());
+    Training t(clean.concatenated(perturbed), profile, options, rng, outcome);
+    // Stage 2 scores nothing: the threshold is unused.
+    const Stage2 st{t.data, profile, options, thresholds::find_threshold("mean"), clean.size(), &t.checkpoints};
     outcome.options.emplace_back("dsp.filter", "oracle (the transitions labelled perturbed); not the paper's");
     Rng train_rng = rng.child("train");
-    if (train_stage1(*model, st, train_rng, outcome)) stage2_oracle(*model, st, train_rng, outcome);
-    return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm);
+    if (train_stage1(*t.model, st, train_rng, outcome)) stage2_oracle(*t.model, st, train_rng, outcome);
+    return t.policy();
   }
 };
 
