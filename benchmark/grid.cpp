@@ -329,7 +329,7 @@ Grid load_grid(const std::string& name_or_path) {
     std::error_code ec;
     if (is_path)
       DSP_FAIL("cannot read grid '" << path << "': "
-                                             << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+                                    << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
     std::vector<std::string> names;
     for (const auto& entry : std::filesystem::directory_iterator(grids_directory(), ec))
       if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());

@@ -52,8 +52,8 @@ std::string data_directory() {
   std::string list;
   for (const auto& t : tried) list += (list.empty() ? "" : ", ") + t.string();
   DSP_FAIL("cannot find dspbench's data (profiles/, grids/, paper/) for the executable in "
-                        << exe_dir.string() << ": looked in " << list
-                        << "; install with `cmake --install`, or set DSPBENCH_DATA_DIR");
+               << exe_dir.string() << ": looked in " << list
+               << "; install with `cmake --install`, or set DSPBENCH_DATA_DIR");
 }
 
 std::string data_path(const std::string& relative) { return data_directory() + "/" + relative; }

@@ -189,7 +189,7 @@ std::vector<BiWaypoint> BiPegTransferEnv::perturbed_waypoints(int perturbation, 
     }
     default:
       DSP_FAIL("BiPegTransfer has no perturbation "
-                            << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (double_grasp), 3 (miss_drop)");
+                   << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (double_grasp), 3 (miss_drop)");
   }
 }
 

@@ -18,7 +18,7 @@ const Vector3d kReachHigh(0.55, 0.05, 0.70);
 
 [[noreturn]] void no_perturbations(const std::string& task, int perturbation) {
   DSP_FAIL(task << " has no perturbation " << perturbation
-                         << ": the paper defines no trajectory perturbations for ECM tasks; only 0 (clean) is valid");
+                << ": the paper defines no trajectory perturbations for ECM tasks; only 0 (clean) is valid");
 }
 
 class EcmReachExpert : public Expert {

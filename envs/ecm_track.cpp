@@ -44,7 +44,7 @@ class TrackingExpert : public Expert {
 
 [[noreturn]] void no_perturbations(const std::string& task, int perturbation) {
   DSP_FAIL(task << " has no perturbation " << perturbation
-                         << ": the paper defines no trajectory perturbations for ECM tasks; only 0 (clean) is valid");
+                << ": the paper defines no trajectory perturbations for ECM tasks; only 0 (clean) is valid");
 }
 
 TaskSpec tracking_spec(const char* name, const char* description, int goal_dim, int horizon) {

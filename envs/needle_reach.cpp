@@ -214,7 +214,7 @@ std::unique_ptr<Expert> NeedleReachEnv::make_expert(int perturbation, Rng& rng) 
       break;
     default:
       DSP_FAIL("NeedleReach has no perturbation " << perturbation
-                                                           << "; known: 0 (clean), 1 (didnt_reach), 2 (bad_reach)");
+                                                  << "; known: 0 (clean), 1 (didnt_reach), 2 (bad_reach)");
   }
   return std::make_unique<NeedleReachExpert>(*this, std::move(targets));
 }

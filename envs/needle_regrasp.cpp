@@ -201,7 +201,7 @@ std::vector<BiWaypoint> NeedleRegraspEnv::perturbed_waypoints(int perturbation, 
       return w;
     default:
       DSP_FAIL("NeedleRegrasp has no perturbation "
-                            << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (didnt_grasp), 3 (wrong_goal)");
+                   << perturbation << "; known: 0 (clean), 1 (bad_transfer), 2 (didnt_grasp), 3 (wrong_goal)");
   }
 }
 

@@ -171,7 +171,7 @@ std::vector<GraspWaypoint> PegTransferEnv::perturbed_waypoints(int perturbation,
     }
     default:
       DSP_FAIL("PegTransfer has no perturbation " << perturbation
-                                                           << "; known: 0 (clean), 1 (bad_drag), 2 (double_grasp), 3 (miss_drop)");
+                                                  << "; known: 0 (clean), 1 (bad_drag), 2 (double_grasp), 3 (miss_drop)");
   }
 }
 

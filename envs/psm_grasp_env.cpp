@@ -316,7 +316,7 @@ std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::
       return clean;
     default:
       DSP_FAIL(task << " has no perturbation " << perturbation
-                             << "; known: 0 (clean), 1 (double_grasp), 2 (didnt_grasp), 3 (wrong_goal)");
+                    << "; known: 0 (clean), 1 (double_grasp), 2 (didnt_grasp), 3 (wrong_goal)");
   }
 }
 
