@@ -137,8 +137,16 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
     for (const auto& task : tasks) {
       std::map<uint64_t, double> by_seed;
       std::set<uint64_t> failed;
+      // In seed order, not the file's: results.csv is in key order, and the key holds the code
+      // version, so the file's order would make the sums' last digits depend on the commit.
+      std::vector<const ResultRecord*> matching;
       for (const auto& r : results)
-        if (cell_matches(cell, r, task)) {
+        if (cell_matches(cell, r, task)) matching.push_back(&r);
+      std::stable_sort(matching.begin(), matching.end(),
+                       [](const ResultRecord* x, const ResultRecord* y) { return x->seed < y->seed; });
+      for (const ResultRecord* row : matching) {
+        const ResultRecord& r = *row;
+        {
           if (std::isfinite(r.stage2_kept_fraction)) kept_sum += r.stage2_kept_fraction, ++kept_n;
           if (std::isfinite(r.stage2_perturbed_kept_fraction))
             perturbed_kept_sum += r.stage2_perturbed_kept_fraction, ++perturbed_kept_n;
@@ -147,6 +155,7 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
           if (r.status != "ok") failed.insert(r.seed);
           else failed.erase(r.seed);
         }
+      }
       if (!by_seed.empty()) {
         names.push_back(task);
         per_task.push_back(std::move(by_seed));
