@@ -17,13 +17,10 @@ namespace baselines {
 std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, const Profile& profile,
                                            const TrainOptions& train, Rng& rng, TrainOutcome& outcome) {
   DSP_DEMAND(mix.size() > 0, who << ": no training data (clean and perturbed sets are both empty)");
-  const NormalizedDataset data = NormalizedDataset::fit(mix, profile.normalization());
-  const diffusion::DiffusionOptions options = diffusion::diffusion_options_for(profile, mix.input_dim(), mix.act_dim());
-  Rng init_rng = rng.child("init");
-  auto model = std::make_shared<diffusion::DiffusionModel>(options, profile.batch_size, init_rng);
-  diffusion::record_diffusion_options(outcome, options, profile.normalization());
-  BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
-  diffusion::CheckpointPolicy checkpoints(train.checkpoints, model, data);
+  diffusion::DiffusionTraining t(mix, profile, train, rng, outcome);
+  diffusion::DiffusionModel* model = t.model.get();
+  diffusion::CheckpointPolicy& checkpoints = t.checkpoints;
+  BatchSampler sampler(t.data.inputs, t.data.actions, t.data.perturbed, t.data.from_perturbed, profile.batch_size);
   Rng train_rng = rng.child("train");
   const int fault = fault_step("dp.weights");  // test hook (core/fault.hpp); -1 in real runs
   if (fault > 0 && fault < profile.dp_steps) {
@@ -34,7 +31,7 @@ std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, 
   } else {
     diffusion::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome, &checkpoints);
   }
-  return std::make_unique<diffusion::DiffusionPolicy>(model, data.input_norm, data.action_norm);
+  return t.policy();
 }
 
 }  // namespace baselines

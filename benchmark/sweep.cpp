@@ -136,16 +136,17 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
 
 
 namespace {
-// <cell>.csv → <cell><suffix>: the files that belong to a cell's row.
+// <cell>.csv → <cell><suffix>: the files that belong to a cell's row (for a row file given by
+// path; the sweep's own cells go through CellStore).
 std::string cell_sibling(const std::string& cell_path, const std::string& suffix) {
-  const std::string csv = ".csv";
+  const std::string csv = CellStore::kRowSuffix;
   const bool ends_csv = cell_path.size() >= csv.size() && cell_path.compare(cell_path.size() - csv.size(), csv.size(), csv) == 0;
   return (ends_csv ? cell_path.substr(0, cell_path.size() - csv.size()) : cell_path) + suffix;
 }
 }  // namespace
 
-std::string filter_log_path(const std::string& cell_path) { return cell_sibling(cell_path, ".filter.csv"); }
-std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_path, ".curve.csv"); }
+std::string filter_log_path(const std::string& cell_path) { return cell_sibling(cell_path, CellStore::kFilterLogSuffix); }
+std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_path, CellStore::kCurveSuffix); }
 
 static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
@@ -257,9 +258,9 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       const std::string row_path = store.row_path(cell.key);
       std::vector<std::pair<std::string, std::string>> files;
       if (!run.filter_log.empty())
-        file_format::add_sealed_files(files, filter_log_path(row_path), "filter_log", filter_log_csv(run.filter_log));
+        file_format::add_sealed_files(files, store.filter_log_path(cell.key), "filter_log", filter_log_csv(run.filter_log));
       if (!run.curve.empty())
-        file_format::add_sealed_files(files, curve_path(row_path), "curve", curve_csv(run.curve));
+        file_format::add_sealed_files(files, store.curve_path(cell.key), "curve", curve_csv(run.curve));
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
@@ -445,13 +446,14 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
     std::ostringstream data;
     data << "task,noise,threshold,mode,seed,step,seen,perturbed_seen,dropped,perturbed_dropped,recall,accuracy,"
             "precision,kept_fraction,threshold_value,clean_set_scored\n";
+    const CellStore store(results_dir);
     for (const auto& cell : artefact.cells) {
       if (!method_filters(cell.config.method) || !cell.skip_reason.empty()) continue;
       for (uint64_t seed : profile.seeds) {
         CellConfig c = cell.config;
         c.seed = seed;
         const std::string key = cell_key(c, profile);
-        const std::string path = CellStore(results_dir).filter_log_path(key);
+        const std::string path = store.filter_log_path(key);
         if (!file_exists(path)) {
           DSP_DEMAND(!logged.count(key), "filter log '" << path << "' of a finished result in " << results_dir
                                                         << "/results.csv is missing; rerun dspbench sweep to recompute the cell");

@@ -10,12 +10,17 @@ namespace dspbench {
 
 class CellStore {
  public:
+  // The suffixes after <key>: the only place they are spelt.
+  static constexpr const char* kRowSuffix = ".csv";
+  static constexpr const char* kFilterLogSuffix = ".filter.csv";
+  static constexpr const char* kCurveSuffix = ".curve.csv";
+
   explicit CellStore(const std::string& results_dir) : dir_(results_dir + "/cells") {}
 
   const std::string& dir() const { return dir_; }
-  std::string row_path(const std::string& key) const { return dir_ + "/" + key + ".csv"; }
-  std::string filter_log_path(const std::string& key) const { return dir_ + "/" + key + ".filter.csv"; }
-  std::string curve_path(const std::string& key) const { return dir_ + "/" + key + ".curve.csv"; }
+  std::string row_path(const std::string& key) const { return dir_ + "/" + key + kRowSuffix; }
+  std::string filter_log_path(const std::string& key) const { return dir_ + "/" + key + kFilterLogSuffix; }
+  std::string curve_path(const std::string& key) const { return dir_ + "/" + key + kCurveSuffix; }
 
  private:
   std::string dir_;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/rng.hpp"
+
 namespace dspbench::diffusion {
 
 DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int act_dim) {
@@ -27,6 +29,26 @@ bool CheckpointPolicy::keep_training(int step, TrainOutcome& outcome) {
   if (hook_.at(step, policy_)) return true;
   outcome.stopped_early = true;
   return false;
+}
+
+namespace {
+std::shared_ptr<DiffusionModel> new_model(const DiffusionOptions& options, const Profile& profile, const Rng& rng) {
+  Rng init_rng = rng.child("init");
+  return std::make_shared<DiffusionModel>(options, profile.batch_size, init_rng);
+}
+}  // namespace
+
+DiffusionTraining::DiffusionTraining(const Dataset& set, const Profile& profile, const TrainOptions& train,
+                                     const Rng& rng, TrainOutcome& outcome)
+    : data(NormalizedDataset::fit(set, profile.normalization())),
+      options(diffusion_options_for(profile, set.input_dim(), set.act_dim())),
+      model(new_model(options, profile, rng)),
+      checkpoints(train.checkpoints, model, data) {
+  record_diffusion_options(outcome, options, profile.normalization());
+}
+
+std::unique_ptr<Policy> DiffusionTraining::policy() const {
+  return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm);
 }
 
 void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& o, const NormalizationOptions& normalization) {

@@ -41,6 +41,21 @@ class CheckpointPolicy {
   DiffusionPolicy policy_;
 };
 
+// What every diffusion method trains on one dataset (dp and the bounds on their set, DSP on
+// D ∪ D̃): the normalised data, the model (initialised from rng's "init" child) and its
+// checkpoints; the options are recorded in `outcome`.
+struct DiffusionTraining {
+  NormalizedDataset data;
+  DiffusionOptions options;
+  std::shared_ptr<DiffusionModel> model;
+  CheckpointPolicy checkpoints;
+
+  DiffusionTraining(const Dataset& set, const Profile& profile, const TrainOptions& train, const Rng& rng,
+                    TrainOutcome& outcome);
+  // The trained policy: the model's EMA weights behind the data's normalisers.
+  std::unique_ptr<Policy> policy() const;
+};
+
 // Every option of the model and of the data handling, into outcome.options.
 void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& options,
                               const NormalizationOptions& normalization);

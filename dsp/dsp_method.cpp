@@ -235,29 +235,6 @@ void stage2_oracle(DiffusionModel& model, const Stage2& st, Rng& train_rng, Trai
   }
 }
 
-// What every variant trains: the normalised mix (D first, then D̃), the model, and its checkpoints.
-struct Training {
-  NormalizedDataset data;
-  DiffusionOptions options;
-  std::shared_ptr<DiffusionModel> model;
-  CheckpointPolicy checkpoints;
-
-  Training(const Dataset& mix, const Profile& profile, const TrainOptions& train, const Rng& rng, TrainOutcome& outcome)
-      : data(NormalizedDataset::fit(mix, profile.normalization())),
-        options(diffusion_options_for(profile, mix.input_dim(), mix.act_dim())),
-        model(new_model(options, profile, rng)),
-        checkpoints(train.checkpoints, model, data) {
-    record_diffusion_options(outcome, options, profile.normalization());
-  }
-  std::unique_ptr<Policy> policy() const { return std::make_unique<DiffusionPolicy>(model, data.input_norm, data.action_norm); }
-
- private:
-  static std::shared_ptr<DiffusionModel> new_model(const DiffusionOptions& options, const Profile& profile, const Rng& rng) {
-    Rng init_rng = rng.child("init");
-    return std::make_shared<DiffusionModel>(options, profile.batch_size, init_rng);
-  }
-};
-
 class DiffusionStabilizer : public Method {
  public:
   explicit DiffusionStabilizer(bool oracle_filter = false) : oracle_filter_(oracle_filter) {}
@@ -269,7 +246,7 @@ class DiffusionStabilizer : public Method {
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
     const thresholds::ThresholdEntry& threshold = thresholds::find_threshold(filter.threshold);
-    Training t(clean.concatenated(perturbed), profile, filter, rng, outcome);
+    DiffusionTraining t(clean.concatenated(perturbed), profile, filter, rng, outcome);
     const Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints};
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
@@ -297,7 +274,7 @@ class DiffusionStabilizer : public Method {
   std::unique_ptr<Policy> train_with_oracle_filter(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
                                                    const TrainOptions& options, Rng& rng, TrainOutcome& outcome) {
     DSP_DEMAND(clean.size() > 0, "dsp_oracle: stage 1 needs clean demonstrations (--clean must be positive)");
-    Training t(clean.concatenated(perturbed), profile, options, rng, outcome);
+    DiffusionTraining t(clean.concatenated(perturbed), profile, options, rng, outcome);
     // Stage 2 scores nothing: the threshold is unused.
     const Stage2 st{t.data, profile, options, thresholds::find_threshold("mean"), clean.size(), &t.checkpoints};
     outcome.options.emplace_back("dsp.filter", "oracle (the transitions labelled perturbed); not the paper's");

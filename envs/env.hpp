@@ -76,7 +76,6 @@ struct TaskEntry {
   std::string name;
   std::string description;
   std::unique_ptr<Env> (*factory)();
-  std::string category;     // the paper's grouping: "PSM", "Bi-PSM" or "ECM"
   // CPU-seconds per env step (physics + expert), BM_EnvStep on the development machine; the
   // sweep's cost model uses it. 0.0005 for a task not measured yet.
   double step_seconds = 0.0005;

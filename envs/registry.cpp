@@ -10,20 +10,20 @@ namespace dspbench {
 // step_seconds: BM_EnvStep CPU time on the development machine (2-vCPU Zen 5).
 Registry<TaskEntry>& task_registry() {
   static Registry<TaskEntry> registry("task", {
-      {"NeedleReach", "PSM tip reaches 2.5 cm above a needle on a tray pad", &make_needle_reach, "PSM", 0.00030},
-      {"GauzeRetrieve", "PSM picks gauze off a tray floor and carries it to a goal", &make_gauze_retrieve, "PSM",
+      {"NeedleReach", "PSM tip reaches 2.5 cm above a needle on a tray pad", &make_needle_reach, 0.00030},
+      {"GauzeRetrieve", "PSM picks gauze off a tray floor and carries it to a goal", &make_gauze_retrieve,
        0.00018},
-      {"NeedlePick", "PSM grasps a needle on a tray pad and lifts its apex to a goal", &make_needle_pick, "PSM",
+      {"NeedlePick", "PSM grasps a needle on a tray pad and lifts its apex to a goal", &make_needle_pick,
        0.00042},
-      {"PegTransfer", "PSM lifts a block off its peg and drops it over a goal peg", &make_peg_transfer, "PSM", 0.0026},
-      {"NeedleRegrasp", "PSM1 hands a needle over to PSM2, which carries it to a goal", &make_needle_regrasp, "Bi-PSM",
+      {"PegTransfer", "PSM lifts a block off its peg and drops it over a goal peg", &make_peg_transfer, 0.0026},
+      {"NeedleRegrasp", "PSM1 hands a needle over to PSM2, which carries it to a goal", &make_needle_regrasp,
        0.00023},
       {"BiPegTransfer", "PSM2 lifts a block, hands it to PSM1 above y = 0, PSM1 drops it on a goal peg",
-       &make_bi_peg_transfer, "Bi-PSM", 0.00525},  // six 6-hull blocks
-      {"ECMReach", "ECM moves its camera end to a goal point (position steps)", &make_ecm_reach, "ECM"},
-      {"MisOrient", "ECM rolls its camera back to the natural view orientation", &make_mis_orient, "ECM"},
-      {"StaticTrack", "ECM centres a static cube among 18 distractors in its image", &make_static_track, "ECM"},
-      {"ActiveTrack", "ECM keeps a cube moving on a closed spline at its image centre", &make_active_track, "ECM"},
+       &make_bi_peg_transfer, 0.00525},  // six 6-hull blocks
+      {"ECMReach", "ECM moves its camera end to a goal point (position steps)", &make_ecm_reach},
+      {"MisOrient", "ECM rolls its camera back to the natural view orientation", &make_mis_orient},
+      {"StaticTrack", "ECM centres a static cube among 18 distractors in its image", &make_static_track},
+      {"ActiveTrack", "ECM keeps a cube moving on a closed spline at its image centre", &make_active_track},
   });
   return registry;
 }
