@@ -56,8 +56,12 @@ class BehaviourCloning : public Method {
     BcPolicy checkpoint_policy(model, data.input_norm, data.action_norm);
     BatchSampler sampler(data.inputs, data.actions, data.perturbed, data.from_perturbed, profile.batch_size);
     Rng train_rng = rng.child("train");
+    // Everything that changes from one step to the next (the batches are drawn from train_rng).
+    auto state = [&](auto& io) { io(*model, train_rng, outcome); };
+    const StateWriter write_state = state;
+    const int done = train.resume.restore(state);
     const int fault_loss = fault_step("bc.loss"), fault_weights = fault_step("bc.weights");
-    for (int s = 0; s < profile.bc_steps; ++s) {
+    for (int s = done; s < profile.bc_steps; ++s) {
       sampler.draw(train_rng);
       float loss = model->train_step(sampler.inputs(), sampler.actions(), train_rng);
       if (s + 1 == fault_loss) loss = std::numeric_limits<float>::quiet_NaN();
@@ -78,6 +82,7 @@ class BehaviourCloning : public Method {
         outcome.stopped_early = true;
         break;
       }
+      train.checkpoints.save(s + 1, write_state);
     }
     return std::make_unique<BcPolicy>(model, data.input_norm, data.action_norm);
   }

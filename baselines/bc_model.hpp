@@ -44,6 +44,10 @@ class BcModel {
   const BcOptions& options() const { return options_; }
   nn::ParameterStore& parameters() { return params_; }
 
+  // Weights and optimizer state, for snapshots (core/snapshot.hpp).
+  void save(SnapshotWriter& out) const { out(params_, optimizer_); }
+  void restore(SnapshotReader& in) { in(params_, optimizer_); }
+
  private:
   BcOptions options_;
   int batch_size_;

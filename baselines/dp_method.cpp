@@ -22,14 +22,18 @@ std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, 
   diffusion::CheckpointPolicy& checkpoints = t.checkpoints;
   BatchSampler sampler(t.data.inputs, t.data.actions, t.data.perturbed, t.data.from_perturbed, profile.batch_size);
   Rng train_rng = rng.child("train");
+  // Everything that changes from one step to the next (the batches are drawn from train_rng).
+  auto state = [&](auto& io) { io(*model, train_rng, outcome); };
+  checkpoints.state = state;
+  const int done = train.resume.restore(state);
   const int fault = fault_step("dp.weights");  // test hook (core/fault.hpp); -1 in real runs
-  if (fault > 0 && fault < profile.dp_steps) {
-    if (diffusion::train_unfiltered(*model, sampler, fault, 0, train_rng, outcome, &checkpoints)) {
+  if (fault > 0 && fault < profile.dp_steps && done <= fault) {
+    if (diffusion::train_unfiltered(*model, sampler, done, fault, train_rng, outcome, &checkpoints)) {
       model->parameters().values()[0] = std::numeric_limits<float>::quiet_NaN();
-      diffusion::train_unfiltered(*model, sampler, profile.dp_steps - fault, fault, train_rng, outcome, &checkpoints);
+      diffusion::train_unfiltered(*model, sampler, fault, profile.dp_steps, train_rng, outcome, &checkpoints);
     }
   } else {
-    diffusion::train_unfiltered(*model, sampler, profile.dp_steps, 0, train_rng, outcome, &checkpoints);
+    diffusion::train_unfiltered(*model, sampler, done, profile.dp_steps, train_rng, outcome, &checkpoints);
   }
   return t.policy();
 }

@@ -4,13 +4,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <optional>
 #include <sstream>
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/flat_rule.hpp"
 #include "core/fault.hpp"
 #include "core/number_text.hpp"
 #include "core/rng.hpp"
+#include "core/snapshot.hpp"
 #include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
 #include "benchmark/evaluator.hpp"
@@ -25,6 +30,59 @@ constexpr const char* kResultFormat = "dspbench-result-1";
 
 // An undefined ratio is an empty field, not a made-up number.
 std::string fixed(double x, int digits = 6) { return std::isnan(x) ? std::string() : text::fixed(x, digits); }
+
+// What the cell.interrupt test hook ends the process with (a shell's code for SIGKILL).
+constexpr int kInterruptedExit = 137;
+
+void report_unusable(const SnapshotError& e) {
+  std::fprintf(stderr, "dspbench: ignoring %s; the cell trains from step 0\n", e.what());
+}
+
+// A cell's snapshot holds the cell's key (one of another cell is refused), the step, the curve so
+// far, and then the method's state. The snapshot at `path` for the cell `key`, read up to the
+// method's part, with its step and curve; nullopt when there is none or it cannot be used (then
+// stderr says why).
+std::optional<SnapshotReader> open_snapshot(const std::string& path, const std::string& key, int& step,
+                                            std::vector<CurvePoint>& curve) {
+  if (path.empty() || !file_exists(path)) return std::nullopt;
+  try {
+    SnapshotReader in = read_snapshot(path);
+    std::string written_for;
+    in(written_for);
+    if (written_for != key) in.fail("written for cell " + written_for + ", not " + key);
+    in(step, curve);
+    // Snapshots are written right after a checkpoint's evaluation.
+    if (step <= 0 || curve.empty() || curve.back().step != step)
+      in.fail("its step " + std::to_string(step) + " is not its curve's last checkpoint");
+    std::fprintf(stderr, "dspbench: resuming from snapshot '%s' after training step %d\n", path.c_str(), step);
+    return in;
+  } catch (const SnapshotError& e) {
+    report_unusable(e);
+    step = 0;
+    curve.clear();
+    return std::nullopt;
+  }
+}
+
+// Writes the snapshot at `step` (the method's state through `method_state`). A snapshot that
+// cannot be written costs only the resume: the cell trains on.
+void save_snapshot(const std::string& path, const std::string& key, int step, const std::vector<CurvePoint>& curve,
+                   const StateWriter& method_state) {
+  SnapshotWriter out;
+  out(key, step, curve);
+  method_state(out);
+  try {
+    write_snapshot(path, out);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "dspbench: warning: no snapshot at training step %d: %s\n", step, e.what());
+    return;
+  }
+  if (step == fault_step("cell.interrupt")) {  // test hook (core/fault.hpp): as if killed right now
+    std::fprintf(stderr, "dspbench: cell.interrupt@%d: ending the process after its snapshot\n", step);
+    std::fflush(stderr);
+    std::_Exit(kInterruptedExit);
+  }
+}
 
 }  // namespace
 
@@ -86,8 +144,10 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   return hex_digest(canonical_text(all));
 }
 
-CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given) {
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given,
+                 const std::string& snapshot_path) {
   config.validate();
+  const std::string key = cell_key(config, profile);
   const auto started = std::chrono::steady_clock::now();
   Eigen::setNbThreads(1);
   // Training and sampling use up to two of the cell's threads (nn/compute_threads.hpp); every
@@ -119,9 +179,31 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
     curve.push_back({step, evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng)});
     return !(profile.curve_stop_flat > 0 && curve_is_flat(curve, profile.curve_stop_flat, method.planned_steps(profile)));
   };
-  Rng method_rng(derive_seed(config.seed, "method"));
+  // Mid-cell resume: a snapshot at every checkpoint, and the last one of a killed run continued.
+  std::optional<SnapshotReader> snapshot;
+  if (!snapshot_path.empty() && profile.eval_every > 0) {
+    train_options.checkpoints.snapshot = [&](int step, const StateWriter& method_state) {
+      save_snapshot(snapshot_path, key, step, curve, method_state);
+    };
+    snapshot = open_snapshot(snapshot_path, key, train_options.resume.step, curve);
+    if (snapshot) train_options.resume.state = &*snapshot;
+  }
   TrainOutcome outcome;
-  auto policy = method.factory()->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
+  auto train = [&] {
+    Rng method_rng(derive_seed(config.seed, "method"));
+    outcome = TrainOutcome{};
+    return method.factory()->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
+  };
+  std::unique_ptr<Policy> policy;
+  try {
+    policy = train();
+  } catch (const SnapshotError& e) {
+    // The method refused its part of the snapshot, which it reads before its first step.
+    report_unusable(e);
+    train_options.resume = Resume{};
+    curve.clear();
+    policy = train();
+  }
 
   EvalResult eval;
   if (!outcome.diverged && !curve.empty() && curve.back().step == outcome.steps) {
@@ -178,10 +260,11 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("demo_source", demos.source);
   c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
   c.emplace_back("wall_seconds", fixed(wall, 2));
-  c.emplace_back("config_hash", cell_key(config, profile));
+  c.emplace_back("config_hash", key);
   for (const auto& kv : profile.describe()) c.push_back(kv);
   std::string options;
   for (const auto& [k, v] : outcome.options) options += k + "=" + v + ";";
+  if (train_options.resume.step > 0) options += "resumed_from_step=" + std::to_string(train_options.resume.step) + ";";
   if (!active_test_hooks().empty()) options += "test_hooks=" + active_test_hooks() + ";";
   c.emplace_back("method_options", options);
   for (const auto& kv : build_provenance()) c.push_back(kv);

@@ -41,6 +41,13 @@ struct CurvePoint {
   EvalResult eval;
   // A policy that returned NaN/Inf scores 0, as the row of a failed run does.
   double success_rate() const { return eval.non_finite_action_step > 0 ? 0.0 : eval.success_rate(); }
+
+  // For the cell's snapshots (core/snapshot.hpp): every field of the point and of its EvalResult.
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& p) {
+    io(p.step, p.eval.episodes, p.eval.successes, p.eval.non_finite_episodes, p.eval.mean_return,
+       p.eval.non_finite_action_step);
+  }
 };
 
 struct CellRun {
@@ -57,8 +64,14 @@ bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int p
 // A pure function of (config, profile, code version), apart from the wall_seconds column.
 // A diverging run is returned as a row with status "failed" and the cause, never dropped.
 // `given` (optional): train on these demonstrations instead of generating them (`train --dataset`).
+// `snapshot_path` (optional; CellStore::resume_path): with the profile's eval_every, a snapshot
+// of the run is written there at every checkpoint, and a run that finds a snapshot of this cell
+// there continues from it, to the same row, curve and filter log as a run never interrupted
+// (method_options then ends in "resumed_from_step=<step>;"). A snapshot that cannot be used is
+// reported on stderr and ignored. Removing it once the row is stored is the caller's part.
 struct DemoSet;
-CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given = nullptr);
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given = nullptr,
+                 const std::string& snapshot_path = "");
 
 // Hash of everything that determines the row (config, profile, code version).
 std::string cell_key(const CellConfig& config, const Profile& profile);

@@ -251,7 +251,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     try {
       DSP_DEMAND(fail_match.empty() || label.find(fail_match) == std::string::npos,
                  "injected failure (DSPBENCH_SWEEP_FAIL)");
-      CellRun run = run_cell(cell.config, profile, cell_threads);
+      CellRun run = run_cell(cell.config, profile, cell_threads, nullptr, store.resume_path(cell.key));
       DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
       // One unit: both temporaries are written before either is renamed, the row (with its done
       // marker) last, so a finished row implies its log and a full disk leaves neither.
@@ -263,6 +263,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
         file_format::add_sealed_files(files, store.curve_path(cell.key), "curve", curve_csv(run.curve));
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
+      std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
       failure = e.what();

@@ -1,7 +1,9 @@
 // A results directory's cell cache, in one place: every cell × seed is results/cells/<key>.csv
 // (one result row), with <key>.filter.csv (a DSP cell's filter log) and <key>.curve.csv (success
-// along training) beside it. The sweep writes through this layout and the report reads through
-// it, so neither spells out the other's paths.
+// along training) beside it, and <key>.resume while the cell is being trained (a snapshot at its
+// last checkpoint, core/snapshot.hpp, from which a killed cell continues; removed once the row
+// is written). The sweep writes through this layout and the report reads through it, so neither
+// spells out the other's paths.
 #pragma once
 
 #include <string>
@@ -14,6 +16,7 @@ class CellStore {
   static constexpr const char* kRowSuffix = ".csv";
   static constexpr const char* kFilterLogSuffix = ".filter.csv";
   static constexpr const char* kCurveSuffix = ".curve.csv";
+  static constexpr const char* kResumeSuffix = ".resume";
 
   explicit CellStore(const std::string& results_dir) : dir_(results_dir + "/cells") {}
 
@@ -21,6 +24,7 @@ class CellStore {
   std::string row_path(const std::string& key) const { return dir_ + "/" + key + kRowSuffix; }
   std::string filter_log_path(const std::string& key) const { return dir_ + "/" + key + kFilterLogSuffix; }
   std::string curve_path(const std::string& key) const { return dir_ + "/" + key + kCurveSuffix; }
+  std::string resume_path(const std::string& key) const { return dir_ + "/" + key + kResumeSuffix; }
 
  private:
   std::string dir_;

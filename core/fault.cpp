@@ -41,7 +41,9 @@ std::string active_test_hooks() {
   std::string out;
   for (const char* variable : {"DSPBENCH_FAULT", "DSPBENCH_SWEEP_FAIL"}) {
     const std::string value = env(variable);
-    if (!value.empty()) out += std::string(out.empty() ? "" : " ") + variable + "=" + value;
+    const bool interrupt_only = std::string(variable) == "DSPBENCH_FAULT" && value.rfind("cell.interrupt@", 0) == 0;
+    const bool changes_results = !interrupt_only;  // see fault.hpp
+    if (!value.empty() && changes_results) out += std::string(out.empty() ? "" : " ") + variable + "=" + value;
   }
   return out;
 }

@@ -6,6 +6,8 @@
 //   eval.actions              the policy's actions at that evaluation time step
 //   eval.physics              episode 0's physics state at that evaluation time step
 //   demo.physics              perturbed demonstration 0's physics state at that time step
+//   cell.interrupt            not a value: the process ends (std::_Exit, as if killed) right after
+//                             the cell's snapshot at that training step is written (core/snapshot.hpp)
 // DSPBENCH_SWEEP_FAIL=<text> makes the sweep's cells whose label contains <text> throw.
 //
 // The hooks exist only in the test build of the executable (dspbench_test_hooks, built when the
@@ -23,7 +25,9 @@ int fault_step(const char* site);
 // The value of a test-hook variable (DSPBENCH_SWEEP_FAIL), or "" (always "" outside test builds).
 std::string test_hook(const char* variable);
 // What the active hooks are, for the cache key and the row ("" when none; always "" outside
-// test builds): a cell computed under a fault is never reused by a run without it.
+// test builds): a cell computed under a fault is never reused by a run without it. Except
+// cell.interrupt: it changes no result (the killed cell writes no row), and the run after it,
+// without the hook, must find the killed cell's snapshot under the same key.
 std::string active_test_hooks();
 
 }  // namespace dspbench

@@ -10,20 +10,50 @@
 #include "core/profile.hpp"
 #include "core/provenance.hpp"
 #include "core/registry.hpp"
+#include "core/snapshot.hpp"
 #include "core/tensor.hpp"
 
 namespace dspbench {
 
-class Rng;
 class Policy;
+
+// What a method writes of itself into a snapshot (core/snapshot.hpp): its whole training state
+// between two steps.
+using StateWriter = std::function<void(SnapshotWriter&)>;
 
 // Success along training: a method calls `at(step, policy)` after every `every`-th training
 // step (counted over all its stages) with its current policy, and stops training when it
 // returns false. Evaluating must not touch the training's state or random streams.
+//
+// Then, when training goes on and the step's work is done, it calls save(step, state): the cell
+// (`snapshot`, optional) writes a snapshot of the run at that step, its own part first and then
+// the method's, from which the run can continue (TrainOptions::resume).
 struct Checkpoints {
   int every = 0;  // 0: none
   std::function<bool(int step, Policy& policy)> at;
+  std::function<void(int step, const StateWriter& state)> snapshot;
   bool due(int step) const { return every > 0 && at && step % every == 0; }
+  void save(int step, const StateWriter& state) const {
+    if (due(step) && snapshot) snapshot(step, state);
+  }
+};
+
+// A snapshot to continue from (written through Checkpoints::save), or none. The method restores
+// its state with the same function of `io` that wrote it, before its first step, and then
+// trains the steps after `step`. Restoring throws SnapshotError when the state does not fit.
+struct Resume {
+  int step = 0;                    // the last training step the snapshot holds
+  SnapshotReader* state = nullptr;  // positioned at the method's part; null: start from step 0
+
+  // Reads `io_state`'s values and returns the step to continue after (0 when there is nothing
+  // to resume, and then nothing is read).
+  template <class IoState>
+  int restore(IoState&& io_state) const {
+    if (!state) return 0;
+    io_state(*state);
+    state->expect_end();
+    return step;
+  }
 };
 
 // Choices a cell makes beyond the profile (the filter of DSP; ignored by the baselines).
@@ -36,6 +66,7 @@ struct TrainOptions {
   // reading (every sample of the mixed batch, or D ∪ D̃ offline, can be dropped).
   bool filter_clean = false;
   Checkpoints checkpoints;
+  Resume resume;
 };
 
 // Filter quality over a window of stage-2 steps (or the single offline pass).
@@ -51,6 +82,12 @@ struct FilterMetrics {
   double kept_fraction = 0;   // of the samples that could be dropped (D̃ only, unless filter_clean)
   double threshold = 0;       // mean threshold value over the window's batches
   long clean_set_scored = 0;  // samples of D that could be dropped (0 unless filter_clean)
+
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& m) {
+    io(m.step, m.seen, m.perturbed_seen, m.dropped, m.perturbed_dropped, m.recall, m.accuracy, m.precision,
+       m.kept_fraction, m.threshold, m.clean_set_scored);
+  }
 };
 
 // The whole of stage 2 (online: every batch; offline: the training set after the one pass).
@@ -64,6 +101,11 @@ struct Stage2Summary {
   long perturbed_set_kept = 0;   // of those, in the loss
   double threshold_sum = 0;      // γ summed over the batches (offline: the one pass)
   long threshold_count = 0;
+
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& s) {
+    io(s.samples, s.kept, s.perturbed_set, s.perturbed_set_kept, s.threshold_sum, s.threshold_count);
+  }
 };
 
 struct TrainOutcome {
@@ -78,6 +120,13 @@ struct TrainOutcome {
   bool diverged = false;                   // NaN/Inf in loss or weights
   int diverged_at_step = -1;
   std::string divergence_cause;
+
+  // What a snapshot keeps: the progress so far. The options are recorded again by the resumed
+  // run, and a snapshot is only written while training goes on (not stopped, not diverged).
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& o) {
+    io(o.steps, o.final_loss, o.filter_log, o.final_filter, o.stage2);
+  }
 };
 
 // A trained policy maps raw policy inputs (observation ⊕ goal, one per row) to raw actions.

@@ -87,6 +87,16 @@ int Rng::poisson(double lambda) {
   return k;
 }
 
+Rng::State Rng::state() const {
+  return {{s_[0], s_[1], s_[2], s_[3]}, spare_normal_, has_spare_normal_};
+}
+
+void Rng::restore(const State& state) {
+  for (int i = 0; i < 4; ++i) s_[i] = state.words[i];
+  spare_normal_ = state.spare_normal;
+  has_spare_normal_ = state.has_spare_normal;
+}
+
 Rng Rng::child(std::string_view tag) const {
   uint64_t mix = s_[0] ^ rotl(s_[1], 13) ^ rotl(s_[2], 29) ^ rotl(s_[3], 47);
   return Rng(derive_seed(mix, tag));

@@ -33,6 +33,16 @@ class Rng {
   Rng child(std::string_view tag) const;
   Rng child(uint64_t index) const;
 
+  // The whole state (engine words and the cached normal), for snapshots (core/snapshot.hpp):
+  // an engine restored from it continues its stream exactly where the saved one was.
+  struct State {
+    uint64_t words[4];
+    double spare_normal;
+    bool has_spare_normal;
+  };
+  State state() const;
+  void restore(const State& state);
+
  private:
   Rng() = default;
   uint64_t s_[4] = {0, 0, 0, 0};

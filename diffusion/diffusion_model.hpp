@@ -72,6 +72,12 @@ class DiffusionModel {
   const nn::ParameterStore& parameters() const { return params_; }
   const nn::ParameterStore& ema_parameters() const { return ema_; }
 
+  // Weights, EMA weights and optimizer state, for snapshots (core/snapshot.hpp): a restored model
+  // trains and samples on exactly as the saved one would have. The buffers hold nothing between
+  // steps.
+  void save(SnapshotWriter& out) const { out(params_, ema_, optimizer_, non_finite_); }
+  void restore(SnapshotReader& in) { in(params_, ema_, optimizer_, non_finite_); }
+
  private:
   DiffusionOptions options_;
   int batch_size_;

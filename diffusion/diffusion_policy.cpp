@@ -24,7 +24,7 @@ void DiffusionPolicy::act(const MatRM& inputs, MatRM& actions, Rng& rng) {
   out_.unnormalize(actions);
 }
 
-bool CheckpointPolicy::keep_training(int step, TrainOutcome& outcome) {
+bool CheckpointPolicy::evaluate(int step, TrainOutcome& outcome) {
   if (!hook_.due(step)) return true;
   if (hook_.at(step, policy_)) return true;
   outcome.stopped_early = true;
@@ -66,15 +66,15 @@ bool record_divergence(const DiffusionModel& model, float loss, int step, TrainO
   return true;
 }
 
-bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
+bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int after_step, int last_step, Rng& rng,
                       TrainOutcome& outcome, CheckpointPolicy* checkpoints) {
-  for (int s = 0; s < steps; ++s) {
+  for (int step = after_step + 1; step <= last_step; ++step) {
     sampler.draw(rng);
     const float loss = model.train_step(sampler.inputs(), sampler.actions(), nullptr, rng);
     outcome.final_loss = loss;
     ++outcome.steps;
-    if (record_divergence(model, loss, step_offset + s + 1, outcome)) return false;
-    if (checkpoints && !checkpoints->keep_training(step_offset + s + 1, outcome)) return false;
+    if (record_divergence(model, loss, step, outcome)) return false;
+    if (checkpoints && !checkpoints->keep_training(step, outcome)) return false;
   }
   return true;
 }

@@ -27,14 +27,27 @@ class DiffusionPolicy : public Policy {
   MatRM scratch_;
 };
 
-// The checkpoints of one run (TrainOptions::checkpoints) with the policy they evaluate.
+// The checkpoints of one run (TrainOptions::checkpoints) with the policy they evaluate, and the
+// snapshots taken at them.
 class CheckpointPolicy {
  public:
   CheckpointPolicy(const Checkpoints& hook, std::shared_ptr<DiffusionModel> model, const NormalizedDataset& data)
       : hook_(hook), policy_(std::move(model), data.input_norm, data.action_norm) {}
-  // After training step `step` (1-based, all stages): evaluates when due. False, with
-  // outcome.stopped_early set, when the hook ends training.
-  bool keep_training(int step, TrainOutcome& outcome);
+  // After training step `step` (1-based, all stages): evaluates when due and, when training goes
+  // on, saves a snapshot. False, with outcome.stopped_early set, when the hook ends training.
+  bool keep_training(int step, TrainOutcome& outcome) {
+    if (!evaluate(step, outcome)) return false;
+    save(step);
+    return true;
+  }
+  // The two halves of keep_training, for a loop with work of its own between them.
+  bool evaluate(int step, TrainOutcome& outcome);
+  void save(int step) const {
+    if (state) hook_.save(step, state);
+  }
+
+  // The method's whole training state as a snapshot holds it; unset, no snapshot is taken.
+  StateWriter state;
 
  private:
   const Checkpoints& hook_;
@@ -60,10 +73,11 @@ struct DiffusionTraining {
 void record_diffusion_options(TrainOutcome& outcome, const DiffusionOptions& options,
                               const NormalizationOptions& normalization);
 
-// `steps` unfiltered updates on batches from `sampler`. Returns false when the loss or the
-// weights turn non-finite (the step and the cause are recorded in `outcome`) or when a
-// checkpoint ends training (outcome.stopped_early).
-bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int steps, int step_offset, Rng& rng,
+// Unfiltered updates on batches from `sampler`: training steps after_step + 1 .. last_step
+// (1-based, counted over all stages; none when after_step >= last_step, as for a run resumed
+// past them). Returns false when the loss or the weights turn non-finite (the step and the
+// cause are recorded in `outcome`) or when a checkpoint ends training (outcome.stopped_early).
+bool train_unfiltered(DiffusionModel& model, BatchSampler& sampler, int after_step, int last_step, Rng& rng,
                       TrainOutcome& outcome, CheckpointPolicy* checkpoints = nullptr);
 // Records a divergence at `step` if the loss or the weights are non-finite; returns true then.
 bool record_divergence(const DiffusionModel& model, float loss, int step, TrainOutcome& outcome);

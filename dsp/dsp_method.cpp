@@ -57,11 +57,49 @@ class FilterWindow {
     return out;
   }
 
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& w) {
+    io(w.counts_.perturbed_dropped, w.counts_.perturbed_kept, w.counts_.clean_dropped, w.counts_.clean_kept,
+       w.clean_set_, w.threshold_sum_, w.threshold_count_);
+  }
+
  private:
   thresholds::FilterCounts counts_;
   long clean_set_ = 0;
   double threshold_sum_ = 0;
   long threshold_count_ = 0;
+};
+
+// What a DSP run carries from one step to the next besides the model, its random streams and
+// the outcome: the stage it is in and the state of the stage-2 filter. A snapshot holds it all.
+struct DspProgress {
+  int stage = 1;
+  FilterWindow window;        // online: the stage-2 steps not yet closed into a filter-log row
+  std::vector<uint8_t> keep;  // offline: the scoring pass's keep mask over the mix (empty before it)
+
+  template <class Io, class Self>
+  static void snapshot_fields(Io& io, Self& p) {
+    io(p.stage, p.window, p.keep);
+  }
+};
+
+// A DSP run's random streams and progress, hooked into the snapshots of its checkpoints, and
+// restored from the snapshot it resumes (TrainOptions::resume), if any. Stays where it is built:
+// the hook refers to it.
+struct DspRun {
+  Rng train_rng;
+  Rng score_rng;  // made before stage 1, which does not use it: deriving a child leaves `rng` as it is
+  DspProgress progress;
+  int resumed = 0;  // the step the run resumed after (0: none)
+
+  DspRun(DiffusionTraining& t, const TrainOptions& train, const Rng& rng, TrainOutcome& outcome)
+      : train_rng(rng.child("train")), score_rng(rng.child("score")) {
+    auto state = [this, &t, &outcome](auto& io) { io(*t.model, outcome, train_rng, score_rng, progress); };
+    t.checkpoints.state = state;
+    resumed = train.resume.restore(state);
+  }
+  DspRun(const DspRun&) = delete;
+  DspRun& operator=(const DspRun&) = delete;
 };
 
 // What stage 2 works on: the normalised mix (D first, then D̃) and the filter's choices.
@@ -72,8 +110,13 @@ struct Stage2 {
   const thresholds::ThresholdEntry& threshold;
   int n_clean;
   CheckpointPolicy* checkpoints;  // success along training (TrainOptions::checkpoints)
+  int resumed;                    // the step a snapshot resumed the run after (0: none)
   int rows() const { return static_cast<int>(data.inputs.rows()); }
   bool droppable(int row) const { return filter.filter_clean || row >= n_clean; }
+  int stage1_end() const { return profile.dsp_stage1_steps; }
+  int stage2_end() const { return profile.dsp_stage1_steps + profile.dsp_stage2_steps; }
+  // The last step stage 2 has done (its first step is stage1_end() + 1).
+  int stage2_done() const { return std::max(resumed, stage1_end()); }
 };
 
 // Rows [begin, end) of a matrix, copied (the offline pass scores D̃ alone).
@@ -89,30 +132,37 @@ void tally(Stage2Summary& s, bool kept, bool from_perturbed_set) {
   }
 }
 
-// Stage 1: the clean set only. False when the run diverged.
-bool train_stage1(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+// Stage 1: the clean set only, unless the run resumed past it. False when training ends in it
+// (diverged, or a flat curve).
+bool train_stage1(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
+  if (run.progress.stage == 2) return true;
   const MatRM clean_inputs = st.data.inputs.topRows(st.n_clean);
   const MatRM clean_actions = st.data.actions.topRows(st.n_clean);
   const std::vector<uint8_t> clean_labels(st.data.perturbed.begin(), st.data.perturbed.begin() + st.n_clean);
   const std::vector<uint8_t> clean_source(st.n_clean, 0);
   BatchSampler sampler(clean_inputs, clean_actions, clean_labels, clean_source, st.profile.batch_size);
-  return train_unfiltered(model, sampler, st.profile.dsp_stage1_steps, 0, train_rng, outcome, st.checkpoints);
+  if (!train_unfiltered(model, sampler, st.resumed, st.stage1_end(), run.train_rng, outcome, st.checkpoints))
+    return false;
+  run.progress.stage = 2;
+  return true;
 }
 
 // Nothing can be dropped (no D̃ and only D̃ is filtered): stage 2 continues on D as it is, with
 // no scoring pass, and the row says so.
-void stage2_nothing_to_filter(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+void stage2_nothing_to_filter(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
   outcome.options.emplace_back("dsp.stage2", "unfiltered: no perturbed set to filter");
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, st.profile.batch_size);
-  const long before = outcome.steps;
-  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome,
-                   st.checkpoints);
-  outcome.stage2.samples = outcome.stage2.kept = (outcome.steps - before) * static_cast<long>(st.profile.batch_size);
+  train_unfiltered(model, sampler, st.stage2_done(), st.stage2_end(), run.train_rng, outcome, st.checkpoints);
+  outcome.stage2.samples = outcome.stage2.kept =
+      (outcome.steps - st.stage1_end()) * static_cast<long>(st.profile.batch_size);
 }
 
 // Offline: the frozen stage-1 policy scores the droppable rows once (D̃, or D ∪ D̃); γ comes
 // from those scores; stage 2 trains unfiltered on what is kept.
-void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng& train_rng, TrainOutcome& outcome) {
+// The pass: fills `keep` (over the mix), the filter-log row and the stage-2 tallies. False when
+// stage 2 has nothing to train (the scores are non-finite, or the filter keeps nothing).
+bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, TrainOutcome& outcome,
+                   std::vector<uint8_t>& keep) {
   const int first = st.filter.filter_clean ? 0 : st.n_clean;  // the scored rows are [first, rows)
   MatRM predicted;
   model.sample(rows_of(st.data.inputs, first, st.rows()), predicted, score_rng, /*use_ema=*/true);
@@ -121,7 +171,7 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng
     outcome.diverged = true;
     outcome.diverged_at_step = st.profile.dsp_stage1_steps;
     outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
-    return;
+    return false;
   }
   std::vector<double> errors, scratch;
   action_errors(predicted, rows_of(st.data.actions, first, st.rows()), errors);
@@ -132,7 +182,7 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng
   window.add_threshold(d.gamma);
   outcome.stage2.threshold_sum = d.gamma;
   outcome.stage2.threshold_count = 1;
-  std::vector<uint8_t> keep(st.rows(), 1);
+  keep.assign(st.rows(), 1);
   for (int i = first; i < st.rows(); ++i) {
     keep[i] = weights[i - first] > 0 ? 1 : 0;
     window.add(!keep[i], st.data.perturbed[i], i < st.n_clean);
@@ -148,8 +198,16 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng
     std::fprintf(stderr, "dspbench: dsp offline: threshold %s = %g keeps no transition; stage 2 is skipped and the "
                  "stage-1 policy is evaluated\n", st.filter.threshold.c_str(), d.gamma);
     outcome.options.emplace_back("dsp.stage2", "skipped: the filter kept nothing");
-    return;
+    return false;
   }
+  return true;
+}
+
+void stage2_offline(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
+  // A run resumed inside stage 2 has had its pass: the snapshot holds its keep mask, log row and tallies.
+  if (run.progress.keep.empty() && !score_offline(model, st, run.score_rng, outcome, run.progress.keep)) return;
+  const std::vector<uint8_t>& keep = run.progress.keep;
+  const int kept_rows = static_cast<int>(std::count(keep.begin(), keep.end(), uint8_t{1}));
   MatRM kept_inputs(kept_rows, st.data.inputs.cols()), kept_actions(kept_rows, st.data.actions.cols());
   std::vector<uint8_t> kept_labels, kept_source;
   for (int i = 0, r = 0; i < st.rows(); ++i) {
@@ -161,25 +219,25 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng
     ++r;
   }
   BatchSampler sampler(kept_inputs, kept_actions, kept_labels, kept_source, st.profile.batch_size);
-  train_unfiltered(model, sampler, st.profile.dsp_stage2_steps, st.profile.dsp_stage1_steps, train_rng, outcome,
-                   st.checkpoints);
+  train_unfiltered(model, sampler, st.stage2_done(), st.stage2_end(), run.train_rng, outcome, st.checkpoints);
 }
 
 // Online: the current policy scores every mixed batch; γ comes from the whole batch; droppable
 // samples above γ leave that step's loss.
-void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng& train_rng, TrainOutcome& outcome) {
+void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
   const int batch = st.profile.batch_size;
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
   MatRM predicted(batch, st.data.actions.cols());
   std::vector<double> errors, scratch;
   std::vector<float> weights(batch);
   std::vector<uint8_t> droppable(batch);
-  FilterWindow window;
+  FilterWindow& window = run.progress.window;
+  Rng& train_rng = run.train_rng;
   const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
-  for (int s = 0; s < st.profile.dsp_stage2_steps; ++s) {
+  for (int s = st.stage2_done() - st.stage1_end(); s < st.profile.dsp_stage2_steps; ++s) {
     const int step = st.profile.dsp_stage1_steps + s + 1;
     sampler.draw(train_rng);
-    model.sample(sampler.inputs(), predicted, score_rng, /*use_ema=*/true);
+    model.sample(sampler.inputs(), predicted, run.score_rng, /*use_ema=*/true);
     if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
     if (!predicted.allFinite()) {  // the scoring policy diverged: its errors (and γ) mean nothing
       outcome.diverged = true;
@@ -201,12 +259,13 @@ void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng&
     outcome.final_loss = loss;
     ++outcome.steps;
     if (record_divergence(model, loss, step, outcome)) return;
-    const bool stop = st.checkpoints && !st.checkpoints->keep_training(step, outcome);
+    const bool stop = st.checkpoints && !st.checkpoints->evaluate(step, outcome);
     if ((s + 1) % st.profile.filter_log_every == 0 || s + 1 == st.profile.dsp_stage2_steps || stop) {
       outcome.final_filter = window.close(s + 1);
       outcome.filter_log.push_back(outcome.final_filter);
     }
     if (stop) return;
+    if (st.checkpoints) st.checkpoints->save(step);  // after the window is closed: the step is complete
   }
 }
 
@@ -214,12 +273,13 @@ void stage2_online(DiffusionModel& model, const Stage2& st, Rng& score_rng, Rng&
 // mixed batches as online DSP, and the samples of D̃ labelled perturbed leave the loss; nothing is
 // scored. Against "dsp" it says what the threshold filter loses, against "oracle" (the same
 // filter, one stage on the kept set) what the schedule does.
-void stage2_oracle(DiffusionModel& model, const Stage2& st, Rng& train_rng, TrainOutcome& outcome) {
+void stage2_oracle(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
   outcome.options.emplace_back("dsp.stage2", "oracle: the samples of D~ labelled perturbed leave the loss");
   const int batch = st.profile.batch_size;
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
   std::vector<float> weights(batch);
-  for (int s = 0; s < st.profile.dsp_stage2_steps; ++s) {
+  Rng& train_rng = run.train_rng;
+  for (int s = st.stage2_done() - st.stage1_end(); s < st.profile.dsp_stage2_steps; ++s) {
     const int step = st.profile.dsp_stage1_steps + s + 1;
     sampler.draw(train_rng);
     for (int b = 0; b < batch; ++b) {
@@ -247,7 +307,8 @@ class DiffusionStabilizer : public Method {
                "unknown mode '" << filter.mode << "' (known: online, offline)");
     const thresholds::ThresholdEntry& threshold = thresholds::find_threshold(filter.threshold);
     DiffusionTraining t(clean.concatenated(perturbed), profile, filter, rng, outcome);
-    const Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints};
+    DspRun run(t, filter, rng, outcome);
+    const Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints, run.resumed};
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
@@ -258,13 +319,11 @@ class DiffusionStabilizer : public Method {
     outcome.options.emplace_back("dsp.error", "squared L2 in normalised action units");
     outcome.has_filter = true;
 
-    Rng train_rng = rng.child("train");
     DiffusionModel& model = *t.model;
-    if (!train_stage1(model, st, train_rng, outcome)) return t.policy();
-    Rng score_rng = rng.child("score");
-    if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(model, st, train_rng, outcome);
-    else if (filter.mode == "offline") stage2_offline(model, st, score_rng, train_rng, outcome);
-    else stage2_online(model, st, score_rng, train_rng, outcome);
+    if (!train_stage1(model, st, run, outcome)) return t.policy();
+    if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(model, st, run, outcome);
+    else if (filter.mode == "offline") stage2_offline(model, st, run, outcome);
+    else stage2_online(model, st, run, outcome);
     return t.policy();
   }
 
@@ -275,11 +334,12 @@ class DiffusionStabilizer : public Method {
                                                    const TrainOptions& options, Rng& rng, TrainOutcome& outcome) {
     DSP_DEMAND(clean.size() > 0, "dsp_oracle: stage 1 needs clean demonstrations (--clean must be positive)");
     DiffusionTraining t(clean.concatenated(perturbed), profile, options, rng, outcome);
+    DspRun run(t, options, rng, outcome);
     // Stage 2 scores nothing: the threshold is unused.
-    const Stage2 st{t.data, profile, options, thresholds::find_threshold("mean"), clean.size(), &t.checkpoints};
+    const Stage2 st{t.data, profile, options, thresholds::find_threshold("mean"), clean.size(), &t.checkpoints,
+                    run.resumed};
     outcome.options.emplace_back("dsp.filter", "oracle (the transitions labelled perturbed); not the paper's");
-    Rng train_rng = rng.child("train");
-    if (train_stage1(*t.model, st, train_rng, outcome)) stage2_oracle(*t.model, st, train_rng, outcome);
+    if (train_stage1(*t.model, st, run, outcome)) stage2_oracle(*t.model, st, run, outcome);
     return t.policy();
   }
 };

@@ -26,6 +26,14 @@ class AdamW {
   int64_t step_count() const { return step_; }
   const AdamWOptions& options() const { return options_; }
 
+  // Moments and step count, for snapshots (core/snapshot.hpp); the options are the model's.
+  void save(SnapshotWriter& out) const { out(m_, v_, step_); }
+  void restore(SnapshotReader& in) {
+    in.same_size(m_, "the AdamW first moments");
+    in.same_size(v_, "the AdamW second moments");
+    in(step_);
+  }
+
  private:
   AdamWOptions options_;
   FloatBuffer m_;

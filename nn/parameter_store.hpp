@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/snapshot.hpp"
 #include "core/tensor.hpp"
 #include "nn/huge_page_allocator.hpp"
 
@@ -52,6 +53,11 @@ class ParameterStore {
   void zero_grads();
   // True when every value is finite.
   bool all_finite() const;
+
+  // The values, for snapshots (core/snapshot.hpp); restore demands a store of the same layout.
+  // Gradients are not kept: every backward pass writes all of them before the optimizer reads them.
+  void save(SnapshotWriter& out) const { out(values_); }
+  void restore(SnapshotReader& in) { in.same_size(values_, "a parameter store"); }
 
  private:
   FloatBuffer values_;
