@@ -6,6 +6,8 @@
 
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
+#include "benchmark/grid.hpp"
+#include "benchmark/grid_tables.hpp"
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "report/compare.hpp"
@@ -52,7 +54,7 @@ Subcommand add_stats(CLI::App& app) {
 
 Subcommand add_compare(CLI::App& app) {
   struct Args {
-    std::string baseline, candidate;
+    std::string baseline, candidate, grid = "paper";
     report::CompareOptions options;
     bool json = false;
   };
@@ -63,6 +65,7 @@ Subcommand add_compare(CLI::App& app) {
                   "Baseline results directory (with results.csv); default: the measured reference set the suite ships "
                   "(reference/, installed under share/dspbench/reference)");
   sub->add_option("--candidate", a->candidate, "Candidate results directory (with results.csv)")->required();
+  sub->add_option("--grid", a->grid, "Grid whose tables a cell belongs to: 'paper' or a .toml file")->capture_default_str();
   add_number(sub, "--alpha", a->options.alpha, "Run-level false-alarm rate of the artefact gate", 0.0, 1.0);
   add_number(sub, "--margin", a->options.margin, "Tolerated drop of an artefact's mean success rate", 0.0, 1.0);
   add_number(sub, "--permutations", a->options.permutations, "Within-cell permutations of the gate's test", std::size_t{1}, std::size_t{1000000});
@@ -83,6 +86,7 @@ Subcommand add_compare(CLI::App& app) {
               std::fprintf(stderr, "compare: baseline is the shipped reference set %s (reference/README.md)\n",
                            a->baseline.c_str());
             }
+            a->options.tables = report_layout(load_grid(a->grid)).tables;
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
             const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
             std::fputs(text.c_str(), stdout);
@@ -92,7 +96,7 @@ Subcommand add_compare(CLI::App& app) {
 
 Subcommand add_page(CLI::App& app) {
   struct Args {
-    std::string results = "results", profile;
+    std::string results = "results", profile, grid = "paper";
     bool no_paper = false;
     report::ReportOptions options;
   };
@@ -101,12 +105,13 @@ Subcommand add_page(CLI::App& app) {
       "page", "Write DIR/report/: the paper's tables, figures, claim check and report.html from a results directory");
   sub->add_option("--results", a->results, "Results directory (with results.csv)")->capture_default_str();
   sub->add_option("--profile", a->profile, "Profile named in captions (default: from the result rows)");
+  sub->add_option("--grid", a->grid, "Grid declaring the tables: 'paper' or a .toml file")->capture_default_str();
   add_number(sub, "--reps", a->options.reps, "Bootstrap replicates", 1, static_cast<int>(kMaxReps));
   add_number(sub, "--seed", a->options.seed, "Seed of the bootstrap draws");
   sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
   return {sub, [a] {
             a->options.paper = !a->no_paper;
-            const auto written = report::write_report(a->results, a->profile, a->options);
+            const auto written = report::write_report(a->results, a->profile, report_layout(load_grid(a->grid)), a->options);
             for (const auto& note : written.notes) std::fprintf(stderr, "dspbench: %s\n", note.c_str());
             for (const auto& path : written.files) std::printf("wrote: %s\n", path.c_str());
             std::printf("page: %s\n", written.page.c_str());

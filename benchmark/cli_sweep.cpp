@@ -6,6 +6,7 @@
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
 #include "benchmark/grid.hpp"
+#include "benchmark/grid_tables.hpp"
 #include "benchmark/sweep.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dir_lock.hpp"
@@ -16,14 +17,14 @@
 namespace dspbench::cli {
 
 namespace {
-// Per-artefact files (and the NeedleReach table) from results_dir/results.csv.
+// Per-artefact files (and the tables of those with an [artefact.table]) from results_dir/results.csv.
 int write_reports(const Grid& grid, const std::string& results, const Profile& profile, const std::string& only,
                   bool quiet_missing, bool paper) {
   int total_missing = 0;
   const bool have_results = file_exists(results + "/results.csv");
   // Everything is computed (every input read and checked) before the first file is written.
   RenderedFiles tables;
-  if (have_results && (only.empty() || only == "needle_reach")) tables = render_tables(results, profile.name, paper);
+  if (have_results) tables = render_tables(grid, results, profile.name, only, paper);
   struct Rendered {
     const Artefact* artefact;
     RenderedFiles files;
@@ -50,7 +51,8 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
   if (page) {
     report::ReportOptions options;
     options.paper = paper;
-    const report::ReportFiles files = report::write_report(results, profile.name, options);
+    // The page is the paper's report whatever grid ran: its tables are the paper grid's.
+    const report::ReportFiles files = report::write_report(results, profile.name, report_layout(load_grid("paper")), options);
     for (const auto& note : files.notes) std::printf("report: %s\n", note.c_str());
     std::printf("report: %s (%d tables, %d figures)\n", files.page.c_str(), files.tables, files.figures);
   }

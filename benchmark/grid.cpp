@@ -1,4 +1,5 @@
 #include "benchmark/grid.hpp"
+#include "benchmark/grid_tables.hpp"
 
 #include <toml++/toml.h>
 
@@ -23,37 +24,6 @@ namespace dspbench {
 namespace {
 
 constexpr double kMaxCellsPerBlock = 20000;  // the paper's grid has a few hundred in all
-
-std::string where(const std::string& source, const toml::node& node) {
-  std::ostringstream out;
-  out << source << ":" << node.source().begin.line;
-  return out.str();
-}
-
-std::vector<std::string> strings_of(const toml::table& block, const char* key, const std::string& source,
-                                    std::vector<std::string> fallback) {
-  const toml::node* node = block.get(key);
-  if (!node) return fallback;
-  if (auto s = node->value<std::string>()) return {*s};
-  const auto* array = node->as_array();
-  DSP_DEMAND(array, where(source, *node) << ": '" << key << "' must be a string or a list of strings");
-  std::vector<std::string> out;
-  for (const auto& item : *array) {
-    auto s = item.value<std::string>();
-    DSP_DEMAND(s, where(source, item) << ": '" << key << "' must list strings");
-    out.push_back(*s);
-  }
-  DSP_DEMAND(!out.empty(), where(source, *node) << ": '" << key << "' must not be empty");
-  return out;
-}
-
-// A string value (or `fallback` when the key is absent); another type is an error at its line.
-std::string string_of(const toml::table& table, const char* key, const std::string& source, std::string fallback) {
-  const toml::node* node = table.get(key);
-  if (!node) return fallback;
-  DSP_DEMAND(node->is_string(), toml_line(source, *node) << ": '" << key << "' must be a string, got " << toml_type_name(*node));
-  return *node->value<std::string>();
-}
 
 // Every name of a list must be known, whether or not a cell of the block uses it (a noise
 // with Ñ = 0, a mode for bc): a typo is never silently the default.
@@ -104,17 +74,17 @@ TrajectoryTypes trajectory_types_of(const toml::table& block, const std::string&
   const toml::node* node = block.get("trajectory_type");
   if (!node) return out;
   const auto* table = node->as_table();
-  DSP_DEMAND(table, where(source, *node) << ": 'trajectory_type' must be a table, e.g. { default = \"type1\", PegTransfer = \"type2\" }");
+  DSP_DEMAND(table, toml_line(source, *node) << ": 'trajectory_type' must be a table, e.g. { default = \"type1\", PegTransfer = \"type2\" }");
   out.declared = true;
   for (const auto& [key, value] : *table) {
     const std::string name(key.str());
     const auto type = value.value_exact<std::string>();
     DSP_DEMAND(type && trajectory_type(*type) > 0,
-               where(source, value) << ": trajectory_type." << name << " must be \"type1\", \"type2\" or \"type3\"");
+               toml_line(source, value) << ": trajectory_type." << name << " must be \"type1\", \"type2\" or \"type3\"");
     if (name == "default") out.fallback = *type;
     else out.by_task[name] = *type;
   }
-  DSP_DEMAND(!out.fallback.empty(), where(source, *node) << ": 'trajectory_type' needs a 'default' type");
+  DSP_DEMAND(!out.fallback.empty(), toml_line(source, *node) << ": 'trajectory_type' needs a 'default' type");
   return out;
 }
 
@@ -177,59 +147,63 @@ Grid parse_grid(const std::string& text, const std::string& source) {
     DSP_FAIL(source << ":" << e.source().begin.line << ": " << e.description());
   }
   for (const auto& [key, node] : root)
-    DSP_DEMAND(key.str() == "sets" || key.str() == "artefact",
-               where(source, node) << ": unknown grid key '" << key.str() << "' (known: sets, artefact)");
+    DSP_DEMAND(key.str() == "sets" || key.str() == "artefact" || key.str() == "category",
+               toml_line(source, node) << ": unknown grid key '" << key.str() << "' (known: sets, category, artefact)");
   std::map<std::string, std::vector<std::string>> sets;
   if (const toml::node* node = root.get("sets")) {
     const auto* table = node->as_table();
-    DSP_DEMAND(table, where(source, *node) << ": 'sets' must be a table of task lists");
-    for (const auto& [name, list] : *table) sets[std::string(name.str())] = strings_of(*table, std::string(name.str()).c_str(), source, {});
+    DSP_DEMAND(table, toml_line(source, *node) << ": 'sets' must be a table of task lists");
+    for (const auto& [name, list] : *table) sets[std::string(name.str())] = toml_strings(*table, std::string(name.str()).c_str(), source, {});
   }
   const auto* artefacts = root.get_as<toml::array>("artefact");
   DSP_DEMAND(artefacts && !artefacts->empty(), source << ": no [[artefact]] declared");
 
   Grid grid;
   grid.source = source;
+  grid.categories = parse_categories(root, source, sets, paper_tasks());
   for (const auto& node : *artefacts) {
     const auto* a = node.as_table();
-    DSP_DEMAND(a, where(source, node) << ": each [[artefact]] must be a table");
+    DSP_DEMAND(a, toml_line(source, node) << ": each [[artefact]] must be a table");
     for (const auto& [key, value] : *a) {
-      static const std::set<std::string> known = {"name", "kind", "description", "cells"};
+      static const std::set<std::string> known = {"name", "kind", "description", "cells", "table"};
       DSP_DEMAND(known.count(std::string(key.str())),
-                 where(source, value) << ": unknown artefact key '" << key.str() << "' (known: name, kind, description, cells)");
+                 toml_line(source, value) << ": unknown artefact key '" << key.str() << "' (known: name, kind, description, cells, table)");
     }
     Artefact artefact;
-    artefact.name = string_of(*a, "name", source, "");
-    DSP_DEMAND(!artefact.name.empty(), where(source, node) << ": an artefact needs a 'name'");
+    artefact.name = toml_string(*a, "name", source, "");
+    DSP_DEMAND(!artefact.name.empty(), toml_line(source, node) << ": an artefact needs a 'name'");
     // The name becomes artefacts/<name>.csv: no separators, dots or anything a shell or a path
     // would read specially, checked now rather than after every cell has run.
     DSP_DEMAND(artefact.name.size() <= 64 && artefact.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz"
                                                                               "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") ==
                                                  std::string::npos && artefact.name[0] != '-',
-               where(source, node) << ": artefact name '" << artefact.name
+               toml_line(source, node) << ": artefact name '" << artefact.name
                                    << "' must be 1-64 letters, digits, '_' or '-' (not starting with '-'): it names files");
     for (const auto& other : grid.artefacts)
-      DSP_DEMAND(other.name != artefact.name, where(source, node) << ": artefact '" << artefact.name << "' is declared twice");
-    artefact.kind = string_of(*a, "kind", source, "table");
+      DSP_DEMAND(other.name != artefact.name, toml_line(source, node) << ": artefact '" << artefact.name << "' is declared twice");
+    artefact.kind = toml_string(*a, "kind", source, "table");
     DSP_DEMAND(artefact.kind == "table" || artefact.kind == "figure",
-               where(source, node) << ": artefact kind must be 'table' or 'figure', got '" << artefact.kind << "'");
-    artefact.description = string_of(*a, "description", source, "");
+               toml_line(source, node) << ": artefact kind must be 'table' or 'figure', got '" << artefact.kind << "'");
+    artefact.description = toml_string(*a, "description", source, "");
+    if (const toml::node* t = a->get("table")) artefact.table = parse_table_layout(*t, source, sets, paper_tasks());
+    const TableLayout no_layout;
+    const TableLayout& layout = artefact.table ? *artefact.table : no_layout;
     const auto* blocks = a->get_as<toml::array>("cells");
-    DSP_DEMAND(blocks && !blocks->empty(), where(source, node) << ": artefact '" << artefact.name << "' has no [[artefact.cells]]");
+    DSP_DEMAND(blocks && !blocks->empty(), toml_line(source, node) << ": artefact '" << artefact.name << "' has no [[artefact.cells]]");
     std::set<std::string> seen;
     for (const auto& block_node : *blocks) {
       const auto* block = block_node.as_table();
-      DSP_DEMAND(block, where(source, block_node) << ": [[artefact.cells]] must be a table");
-      const std::string at = where(source, block_node);
+      DSP_DEMAND(block, toml_line(source, block_node) << ": [[artefact.cells]] must be a table");
+      const std::string at = toml_line(source, block_node);
       for (const auto& [key, value] : *block) {
         static const std::set<std::string> known = {"tasks", "mixes", "noise", "methods", "threshold", "mode",
-                                                    "label", "paper", "filter_clean", "trajectory_type"};
+                                                    "label", "paper", "filter_clean", "trajectory_type", "row"};
         DSP_DEMAND(known.count(std::string(key.str())),
-                   where(source, value) << ": unknown cell key '" << key.str()
+                   toml_line(source, value) << ": unknown cell key '" << key.str()
                                         << "' (known: tasks, mixes, noise, methods, threshold, mode, label, paper, "
-                                           "filter_clean, trajectory_type)");
+                                           "filter_clean, trajectory_type, row)");
       }
-      std::vector<std::string> tasks = strings_of(*block, "tasks", source, {});
+      std::vector<std::string> tasks = toml_strings(*block, "tasks", source, {});
       DSP_DEMAND(!tasks.empty(), at << ": a cell block needs 'tasks'");
       if (tasks.size() == 1 && sets.count(tasks[0])) tasks = sets[tasks[0]];
       std::vector<std::pair<int, int>> mixes;
@@ -240,27 +214,29 @@ Grid parse_grid(const std::string& text, const std::string& source) {
         // as_integer, not value<int64_t>: toml++ converts floats (e.g. 3e22) with undefined behaviour.
         const auto* n = pair && pair->size() == 2 ? (*pair)[0].as_integer() : nullptr;
         const auto* n_tilde = pair && pair->size() == 2 ? (*pair)[1].as_integer() : nullptr;
-        DSP_DEMAND(n && n_tilde, where(source, m) << ": each mix must be [N, Ñ] (two integers)");
+        DSP_DEMAND(n && n_tilde, toml_line(source, m) << ": each mix must be [N, Ñ] (two integers)");
         constexpr int64_t kMaxEpisodes = 1000000;
         DSP_DEMAND(std::abs(n->get()) <= kMaxEpisodes && std::abs(n_tilde->get()) <= kMaxEpisodes,
-                   where(source, m) << ": episode counts above " << kMaxEpisodes << " are not supported");
+                   toml_line(source, m) << ": episode counts above " << kMaxEpisodes << " are not supported");
         mixes.emplace_back(static_cast<int>(n->get()), static_cast<int>(n_tilde->get()));
       }
-      const auto noises = strings_of(*block, "noise", source, {"none"});
+      const auto noises = toml_strings(*block, "noise", source, {"none"});
       std::vector<std::string> known_noises = noise_names();
       known_noises.push_back("none");
       known_noises.push_back("trajectory");  // resolved per task through trajectory_type
       demand_known(noises, known_noises, "noise", at);
-      const auto methods = strings_of(*block, "methods", source, {});
+      const auto methods = toml_strings(*block, "methods", source, {});
       DSP_DEMAND(!methods.empty(), at << ": a cell block needs 'methods'");
-      const auto thresholds = strings_of(*block, "threshold", source, {"paper"});
+      const auto thresholds = toml_strings(*block, "threshold", source, {"paper"});
       std::vector<std::string> known_thresholds = thresholds::threshold_names();
       known_thresholds.push_back("paper");
       demand_known(thresholds, known_thresholds, "threshold", at);
-      const auto modes = strings_of(*block, "mode", source, {"online"});
+      const auto modes = toml_strings(*block, "mode", source, {"online"});
       demand_known(modes, {"online", "offline"}, "mode", at);
-      const std::string label = string_of(*block, "label", source, "");
-      const std::string paper = string_of(*block, "paper", source, "");
+      const std::string label = toml_string(*block, "label", source, "");
+      const std::string paper = toml_string(*block, "paper", source, "");
+      const std::string row = toml_string(*block, "row", source, layout.row);
+      DSP_DEMAND(artefact.table || !block->get("row"), at << ": 'row' places a cell in the artefact's table; declare [artefact.table] first");
       bool filter_clean = false;  // only D̃ is filtered, as the paper writes (TrainOptions::filter_clean)
       if (const toml::node* fc = block->get("filter_clean")) {
         DSP_DEMAND(fc->is_boolean(), toml_line(source, *fc) << ": 'filter_clean' must be true or false, got "
@@ -310,6 +286,17 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                   };
                   cell.label = label.empty() ? default_label(c) : fill(label);
                   cell.paper_key = replace_all(fill(paper), "{label}", cell.label);
+                  // {mix_label}: the method's name on a mix whatever the mix (dp: "Perturbed").
+                  auto fill_table = [&](const std::string& t) {
+                    return replace_all(replace_all(fill(t), "{label}", cell.label), "{mix_label}",
+                                       find_method(c.method).label_for(/*perturbed_episodes=*/1));
+                  };
+                  cell.table_row = fill_table(row);
+                  cell.table_column = fill_table(layout.column);
+                  if (noise == "trajectory") {
+                    cell.trajectory_default = trajectory.fallback;
+                    cell.trajectory_by_task = trajectory.by_task;
+                  }
                   cell.skip_reason = skip_reason(c);
                   cell.declared_noise = perturbed > 0 ? noise : "none";
                   if (seen.insert(identity_text(c)).second) artefact.cells.push_back(cell);

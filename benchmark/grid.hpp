@@ -2,11 +2,14 @@
 // grids/paper.toml is the built-in one; its header documents the format.
 #pragma once
 
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "benchmark/cell.hpp"
 #include "core/profile.hpp"
+#include "report/results_table.hpp"
 
 namespace dspbench {
 
@@ -17,15 +20,44 @@ struct GridCell {
   std::string paper_key;          // report::reported_key form, or empty
   std::string skip_reason;        // empty when the cell can run with the registered tasks
   std::string declared_noise;     // as the grid names it: "trajectory" resolves per task (trajectory_type)
+  // Noise "trajectory": the block's default type and its per-task exceptions (a table's trajectory
+  // column is one setting with a type per task).
+  std::string trajectory_default;
+  std::map<std::string, std::string> trajectory_by_task;
+  // Where the artefact's table (if it declares one) shows the cell: its templates filled in.
+  std::string table_row, table_column;
+};
+
+// How an artefact's table is laid out ([artefact.table]; grids/paper.toml's header documents
+// the keys). Rows and columns come from the cells' filled-in templates.
+struct TableLayout {
+  struct Aggregate {
+    std::string row, category, paper;  // paper: a template with {row} and {column}
+    std::vector<std::string> tasks;
+  };
+  struct Note {
+    std::string row, column, text;
+  };
+  std::string caption;
+  std::string row = "{task}", column = "{label}";
+  std::vector<std::string> columns;  // the columns shown, in order (empty: every one, as declared)
+  std::vector<std::string> pool;     // non-empty: each (row, column) pools these tasks' runs
+  bool by_category = false;          // task rows grouped by the grid's [[category]], named in the first column
+  bool paper_table = false;
+  bool bold_per_column = false;
+  std::vector<Aggregate> aggregates;
+  std::vector<Note> notes;
 };
 
 struct Artefact {
   std::string name, kind, description;
   std::vector<GridCell> cells;    // in declaration order, without duplicates
+  std::optional<TableLayout> table;  // how its paper-shaped table looks, if it has one
 };
 
 struct Grid {
   std::string source;             // file the grid came from
+  std::vector<report::TaskCategory> categories;  // [[category]], in order
   std::vector<Artefact> artefacts;
   const Artefact& artefact(const std::string& name) const;  // throws naming the known ones
 };

@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "benchmark/grid_tables.hpp"
 #include "core/atomic_file.hpp"
 #include "core/cell_store.hpp"
 #include "core/build_info.hpp"
@@ -473,17 +474,20 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   return rendered;
 }
 
-std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name,
-                                      bool compare_paper) {
-  return write_rendered(render_tables(results_dir, profile_name, compare_paper));
+std::vector<std::string> write_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
+                                      const std::string& only, bool compare_paper) {
+  return write_rendered(render_tables(grid, results_dir, profile_name, only, compare_paper));
 }
 
-RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name, bool compare_paper) {
+RenderedFiles render_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
+                            const std::string& only, bool compare_paper) {
   const auto results = report::read_results(results_dir + "/results.csv");
   const auto reported = report::paper_numbers(compare_paper);
   const std::string table_dir = results_dir + "/tables";
   RenderedFiles rendered;
-  for (const auto& spec : {report::needle_reach_table()}) {
+  for (const auto& artefact : grid.artefacts) {
+    if (!artefact.table || (!only.empty() && artefact.name != only)) continue;
+    const report::TableSpec spec = table_spec(artefact, grid.categories);
     const auto cells = report::aggregate_table(spec, results, reported, /*seed=*/0);
     report::TableContext context;  // the sweep's captions name the profile only
     context.profile = profile_name;

@@ -62,16 +62,18 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
 std::vector<std::string> write_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
                                         const Profile& profile, int& missing, bool compare_paper = true);
 
-// Writes results_dir/tables/*.{csv,tex} from results_dir/results.csv; returns the files written.
-std::vector<std::string> write_tables(const std::string& results_dir, const std::string& profile_name,
-                                      bool compare_paper = true);
+// Writes results_dir/tables/<name>.{csv,tex} for every artefact of `grid` with an [artefact.table]
+// (only `only`'s when it is set) from results_dir/results.csv; returns the files written.
+std::vector<std::string> write_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
+                                      const std::string& only = "", bool compare_paper = true);
 
 // The same files as (path, sealed text), computed without writing anything: every input is read
 // and checked first, so a damaged input stops a report before any of its files changed.
 using RenderedFiles = std::vector<std::pair<std::string, std::string>>;
 RenderedFiles render_artefact(const Grid& grid, const std::string& name, const std::string& results_dir,
                               const Profile& profile, int& missing, bool compare_paper = true);
-RenderedFiles render_tables(const std::string& results_dir, const std::string& profile_name, bool compare_paper = true);
+RenderedFiles render_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
+                            const std::string& only = "", bool compare_paper = true);
 std::vector<std::string> write_rendered(const RenderedFiles& files);
 
 }  // namespace dspbench

@@ -23,15 +23,7 @@ std::string pct_ci(const IntervalEstimate& e) { return pct(e.point) + " [" + pct
 
 bool trajectory_noise(const std::string& n) { return n.rfind("type", 0) == 0; }
 
-const std::vector<std::string>& manipulation_tasks() {
-  static const std::vector<std::string> tasks = [] {
-    std::vector<std::string> out;
-    for (const auto& [cat, names] : task_categories())
-      if (cat != "ECM") out.insert(out.end(), names.begin(), names.end());
-    return out;
-  }();
-  return tasks;
-}
+const std::vector<std::string>& manipulation_tasks() { return paper_manipulation_tasks(); }
 // NeedleReach has no Type 3 perturbation (the paper prints -- there; the grid skips it).
 bool defined(const std::string& task, const std::string& noise) { return !(task == "NeedleReach" && noise == "type3"); }
 

@@ -39,6 +39,8 @@ std::vector<ClaimCheck> check_claims(const std::vector<ResultRecord>& results, c
 
 // The paper's internal inconsistencies, computed from reported.csv.
 std::vector<std::string> paper_inconsistencies(const std::map<std::string, PaperValue>& reported);
+// The PSM and Bi-PSM tasks the paper's claims and its tables 2-5 speak of (the rows of noise_types).
+const std::vector<std::string>& paper_manipulation_tasks();
 
 // Stratum → seed → score, and a rectangular matrix over `strata` on the seeds they all have
 // (empty when they share none).

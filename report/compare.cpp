@@ -42,14 +42,15 @@ std::vector<double> values(const std::map<uint64_t, double>& by_seed) {
 
 }  // namespace
 
-std::vector<std::string> artefacts_of(const ResultRecord& r) {
-  static const std::vector<TableSpec> tables = [] {
-    auto t = paper_tables();
-    t.push_back(needle_reach_table());
-    return t;
-  }();
-  std::vector<std::string> out;
+std::vector<std::string> artefacts_of(const ResultRecord& r, const std::vector<TableSpec>& tables) {
+  std::vector<const TableSpec*> ordered;
   for (const auto& t : tables)
+    if (t.paper_table) ordered.push_back(&t);
+  for (const auto& t : tables)
+    if (!t.paper_table) ordered.push_back(&t);
+  std::vector<std::string> out;
+  for (const TableSpec* table : ordered) {
+    const TableSpec& t = *table;
     for (const auto& c : t.cells) {
       // demo_counts has aggregate cells only: a task's row belongs to an aggregate naming it
       const bool listed = c.tasks.empty() ? r.task == c.task : std::find(c.tasks.begin(), c.tasks.end(), r.task) != c.tasks.end();
@@ -58,6 +59,7 @@ std::vector<std::string> artefacts_of(const ResultRecord& r) {
         break;
       }
     }
+  }
   if (out.empty()) out.push_back("other");
   return out;
 }
@@ -271,7 +273,7 @@ Comparison compare_results(const std::string& baseline_dir, const std::string& c
     CellComparison c;
     CellRuns cr;
     cr.cell = c.cell = k.label();
-    cr.artefacts = artefacts_of(record_of(k));
+    cr.artefacts = artefacts_of(record_of(k), options.tables);
     c.artefact = cr.artefacts.front();
     const auto b = base.find(k);
     const auto d = cand.find(k);

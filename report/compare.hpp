@@ -28,11 +28,12 @@ struct CompareOptions {
   uint64_t seed = 0;
   double speed_tolerance = 0.25;  // a benchmark slower by more than this fraction is a regression
   std::string baseline_bench, candidate_bench;  // Google Benchmark JSON; empty = DIR/micro.json if present
+  std::vector<TableSpec> tables;  // what a row can belong to (the grid's: ReportLayout::tables)
 };
 
-// The paper tables (report/results_table.hpp) a result row's cell belongs to; "other" when none
-// (e.g. the thresholds figure's non-default thresholds). A cell can belong to several.
-std::vector<std::string> artefacts_of(const ResultRecord& r);
+// The tables of `tables` a result row's cell belongs to, the paper's tables first; "other" when
+// none (e.g. the thresholds figure's non-default thresholds). A cell can belong to several.
+std::vector<std::string> artefacts_of(const ResultRecord& r, const std::vector<TableSpec>& tables);
 
 // One cell's scores on both sides, for the gate.
 struct CellRuns {

@@ -82,7 +82,8 @@ std::string gp_quote(const std::string& s) {
 }
 }  // namespace
 
-ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportOptions& options) {
+ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
+                         const ReportOptions& options) {
   ReportFiles rep;
   const auto results = read_results(results_dir + "/results.csv");
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
@@ -118,9 +119,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
 
   // ---- tables
   std::ostringstream tables_html;
-  std::vector<TableSpec> specs = paper_tables();
-  specs.insert(specs.begin(), needle_reach_table());
-  for (const auto& spec : specs) {
+  for (const auto& spec : layout.tables) {
     const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
@@ -319,7 +318,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     {
       std::vector<double> taus;
       for (int i = 0; i <= 20; ++i) taus.push_back(i / 20.0);
-      for (const auto& a : artefact_profiles(results, taus, options.seed)) {
+      for (const auto& a : artefact_profiles(layout.paper_tables(), results, taus, options.seed)) {
         const std::string name = "profiles_" + a.artefact;
         if (!a.gap.empty()) {
           figure_gaps.push_back(name + ": " + a.gap);

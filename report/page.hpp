@@ -28,7 +28,8 @@ struct ReportFiles {
   int tables = 0, figures = 0;
 };
 
-ReportFiles write_report(const std::string& results_dir, const std::string& profile_name,
+// The tables are `layout`'s (benchmark/grid_tables.hpp: report_layout of the paper grid).
+ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
                          const ReportOptions& options = {});
 
 // config_hash → filter log of every DSP row that has one (FilterLogs: report/claims.hpp).

@@ -16,12 +16,6 @@ std::string pct(double g) {
   std::snprintf(b, sizeof b, "%+.1f %%", 100 * g);
   return b;
 }
-std::vector<std::string> manipulation_tasks() {
-  std::vector<std::string> out;
-  for (const auto& [cat, names] : task_categories())
-    if (cat != "ECM") out.insert(out.end(), names.begin(), names.end());
-  return out;
-}
 }  // namespace
 
 std::vector<std::string> paper_inconsistencies(const std::map<std::string, PaperValue>& reported) {
@@ -58,7 +52,7 @@ std::vector<std::string> paper_inconsistencies(const std::map<std::string, Paper
         {std::vector<std::string>{"Type1", "Type2", "Type3"}, 28, "trajectory-level"}}) {
     double sd = 0, sp = 0, per_task = 0;
     int cells = 0, tasks = 0;
-    for (const auto& task : manipulation_tasks()) {
+    for (const auto& task : paper_manipulation_tasks()) {
       double td = 0, tp = 0;
       for (const auto& col : cols) {
         double d, p;
@@ -108,6 +102,12 @@ std::vector<std::string> paper_inconsistencies(const std::map<std::string, Paper
                 "Perturbed, 0.61 ± .09 online DSP), so the suite runs Type 2 for PegTransfer there and Type 1 elsewhere "
                 "(grids/paper.toml, trajectory_type).");
   return out;
+}
+
+const std::vector<std::string>& paper_manipulation_tasks() {
+  static const std::vector<std::string> tasks = {"NeedleReach",   "GauzeRetrieve", "NeedlePick",
+                                                 "PegTransfer",   "NeedleRegrasp", "BiPegTransfer"};
+  return tasks;
 }
 
 }  // namespace dspbench::report

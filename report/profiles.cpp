@@ -16,11 +16,11 @@ std::string series_of(const TableCell& c) {
 }
 }  // namespace
 
-std::vector<ArtefactProfile> artefact_profiles(const std::vector<ResultRecord>& results, const std::vector<double>& taus,
-                                               uint64_t seed, int reps) {
+std::vector<ArtefactProfile> artefact_profiles(const std::vector<TableSpec>& tables, const std::vector<ResultRecord>& results,
+                                               const std::vector<double>& taus, uint64_t seed, int reps) {
   std::vector<ArtefactProfile> out;
   const Rng root(seed);
-  for (const auto& spec : paper_tables()) {
+  for (const auto& spec : tables) {
     ArtefactProfile a;
     a.artefact = spec.name;
     std::vector<std::string> order;           // series in table order

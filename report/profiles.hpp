@@ -24,8 +24,9 @@ struct ArtefactProfile {
   std::string gap;  // why nothing is drawn (no runs, or no stratum every method has); empty when drawn
 };
 
-// One entry per paper table; `taus` are the thresholds of the profile.
-std::vector<ArtefactProfile> artefact_profiles(const std::vector<ResultRecord>& results, const std::vector<double>& taus,
-                                               uint64_t seed, int reps = 2000);
+// One entry per table of `tables` (the paper's: ReportLayout::paper_tables); `taus` are the
+// thresholds of the profile.
+std::vector<ArtefactProfile> artefact_profiles(const std::vector<TableSpec>& tables, const std::vector<ResultRecord>& results,
+                                               const std::vector<double>& taus, uint64_t seed, int reps = 2000);
 
 }  // namespace dspbench::report

@@ -78,6 +78,8 @@ struct TableSpec {
   std::string caption;
   std::vector<TableCell> cells;
   bool bold_per_column = false;  // best value per column (e.g. demo_counts) instead of per row
+  bool paper_table = false;      // one of the paper's five tables (reported.csv's `table`); the
+                                 // performance profiles cover these
 };
 
 // What captions state about the runs behind a table.
@@ -138,19 +140,25 @@ std::string caption_protocol(const TableContext& context);
 std::vector<std::pair<std::string, std::string>> table_files(const TableSpec& spec, const std::vector<AggregatedCell>& cells,
                                                              const TableContext& context, const std::string& dir);
 
-// The issue-2 table: BC, Perturbed and DSP on NeedleReach, Gaussian (25,25) and 100 clean.
-TableSpec needle_reach_table();
+// A group of tasks as the paper's tables print them (ECM, PSM, Bi-PSM), in table order.
+struct TaskCategory {
+  std::string name;
+  std::vector<std::string> tasks;
+};
 
-// The paper's five tables (reported.csv's `table` names: baselines, noise_types, filter_modes,
-// demo_counts, mixes), restricted to the methods the suite runs (BC, Perturbed = dp, DSP).
-// A grid can take its cells from here: every cell with an empty `tasks` is one configuration.
-std::vector<TableSpec> paper_tables();
-
-// The trajectory-level type of the filter_modes and mixes tables where it is not Type 1, by task
-// (PegTransfer: type2; see results_table.cpp for the evidence).
-const std::map<std::string, std::string>& trajectory_noise_by_task();
-
-// Task groups as the paper's tables print them.
-const std::vector<std::pair<std::string, std::vector<std::string>>>& task_categories();
+// What the report renders, as a grid declares it (benchmark/grid_tables.hpp builds it from the
+// grid's [[category]] and [artefact.table] sections): the task groups and every table, in the
+// grid's order. Nothing in report/ declares a table of its own.
+struct ReportLayout {
+  std::vector<TaskCategory> categories;
+  std::vector<TableSpec> tables;
+  // The paper's own tables (TableSpec::paper_table), in order.
+  std::vector<TableSpec> paper_tables() const {
+    std::vector<TableSpec> out;
+    for (const auto& t : tables)
+      if (t.paper_table) out.push_back(t);
+    return out;
+  }
+};
 
 }  // namespace dspbench::report

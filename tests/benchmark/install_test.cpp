@@ -99,7 +99,7 @@ TEST(Files, EveryCsvASweepAndItsPageWriteIsPlainWithItsHeaderOnLine1) {
   const CommandResult page = test_support::run_dspbench("page --reps 200 --results " + dir);
   ASSERT_EQ(page.exit_code, 0) << page.out;
   expect_plain_csvs(dir, {"results.csv", "artefacts/small.csv", "artefacts/curves.csv", "artefacts/curves.data.csv",
-                          "tables/needle_reach.csv", "report/tables/baselines.csv", "report/tables/mixes.csv"});
+                          "tables/small.csv", "report/tables/baselines.csv", "report/tables/mixes.csv"});
   // A cell's cache file and its filter log are plain too.
   int cells = 0, filter_logs = 0;
   for (const auto& e : fs::directory_iterator(dir + "/cells")) {

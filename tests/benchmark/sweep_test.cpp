@@ -141,7 +141,7 @@ TEST(Grid, ErrorsNameTheFileAndLine) {
 
 // The paper's filter_modes and mixes print noise_types' Type 2 values for PegTransfer's trajectory
 // column and Type 1 values elsewhere: the grid declares that per task, the rows share one setting,
-// and the report's paper tables (report::trajectory_noise_by_task) say the same.
+// and the tables built from them keep one setting with PegTransfer's type as a per-task exception.
 TEST(Grid, TrajectoryCellsTakeTheirTypePerTask) {
   const Grid grid = load_grid("paper");
   for (const std::string name : {"filter_modes", "mixes"}) {
@@ -149,9 +149,9 @@ TEST(Grid, TrajectoryCellsTakeTheirTypePerTask) {
     for (const auto& cell : grid.artefact(name).cells) {
       if (cell.declared_noise != "trajectory") continue;
       ++trajectory_cells;
-      const auto& by_task = report::trajectory_noise_by_task();
-      const auto it = by_task.find(cell.config.task);
-      EXPECT_EQ(cell.config.noise, it == by_task.end() ? "type1" : it->second) << name << " " << cell.config.task;
+      EXPECT_EQ(cell.config.noise, cell.config.task == "PegTransfer" ? "type2" : "type1") << name << " " << cell.config.task;
+      EXPECT_EQ(cell.trajectory_default, "type1");
+      EXPECT_EQ(cell.trajectory_by_task, (std::map<std::string, std::string>{{"PegTransfer", "type2"}}));
       if (cell.config.task == "PegTransfer") {
         EXPECT_EQ(cell.config.noise, "type2");
       }

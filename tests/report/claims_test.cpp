@@ -47,7 +47,7 @@ TEST(ReportClaims, ThePapersOwnTableReproducesItsGains) {
   o.reps = 500;
   o.gnuplot = "";
   o.reported_csv = reported_path;
-  const ReportFiles files = write_report(dir, "", o);
+  const ReportFiles files = write_report(dir, "", testing::paper_layout(), o);
   const std::string md = read_file(dir + "/report/claims.md");
   const auto row = [&](const std::string& needle) {
     const auto at = md.find(needle);

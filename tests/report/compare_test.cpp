@@ -66,7 +66,7 @@ void plant_in_artefact(const std::string& dir, const std::string& artefact_name,
   text = line + "\n";
   for (const auto& r : read_results(path)) {
     std::getline(in, line);
-    const auto a = artefacts_of(r);
+    const auto a = artefacts_of(r, testing::paper_layout().tables);
     if (r.method == method && std::find(a.begin(), a.end(), artefact_name) != a.end()) {
       std::vector<std::string> f;
       size_t start = 0;
@@ -86,6 +86,7 @@ TEST(Compare, UnchangedCopyPasses) {
   testing::write_fake_results(base, testing::plausible);
   const std::string same = copy_results(base, "cmp_same");
   CompareOptions o;
+  o.tables = testing::paper_layout().tables;
   o.reps = 2000;
   o.permutations = 2000;
   const Comparison c = compare_results(base, same, o);
@@ -112,6 +113,7 @@ TEST(Compare, DropAcrossOneArtefactIsCaughtAndNamed) {
   const std::string worse = copy_results(base, "cmp_worse");
   plant_in_artefact(worse, "demo_counts", "dsp", 0.10);
   CompareOptions o;
+  o.tables = testing::paper_layout().tables;
   o.reps = 2000;
   o.permutations = 2000;
   const Comparison c = compare_results(base, worse, o);

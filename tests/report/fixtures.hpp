@@ -11,12 +11,33 @@
 #include <string>
 #include <vector>
 
+#include "benchmark/grid.hpp"
+#include "benchmark/grid_tables.hpp"
 #include "core/atomic_file.hpp"
+#include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
 
 namespace dspbench::report::testing {
+
+// The tables and categories grids/paper.toml declares (what `dspbench page` renders).
+inline const ReportLayout& paper_layout() {
+  static const ReportLayout layout = report_layout(load_grid("paper"));
+  return layout;
+}
+inline const TableSpec& paper_table(const std::string& name) {
+  for (const auto& t : paper_layout().tables)
+    if (t.name == name) return t;
+  throw Error("grids/paper.toml declares no table '" + name + "'");
+}
+// Every table, the paper's five first (the order compare's artefacts_of reads them in).
+inline std::vector<TableSpec> paper_tables_first() {
+  std::vector<TableSpec> out = paper_layout().paper_tables();
+  for (const auto& t : paper_layout().tables)
+    if (!t.paper_table) out.push_back(t);
+  return out;
+}
 
 inline const char* kResultsHeader =
     "task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,status,eval_episodes,config_hash,profile\n";

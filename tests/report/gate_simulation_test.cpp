@@ -16,6 +16,7 @@
 
 #include "core/rng.hpp"
 #include "report/compare.hpp"
+#include "tests/report/fixtures.hpp"
 
 namespace dspbench::report {
 namespace {
@@ -27,8 +28,7 @@ struct SimCell {
 
 // The runnable cells of the paper grid (NeedleReach has no Type 3), deduplicated as the sweep does.
 std::vector<ResultRecord> quick_grid_cells() {
-  std::vector<TableSpec> tables = paper_tables();
-  tables.push_back(needle_reach_table());
+  const std::vector<TableSpec> tables = testing::paper_tables_first();
   std::set<std::tuple<std::string, std::string, std::string, std::string, std::string, int, int>> seen;
   std::vector<ResultRecord> out;
   auto add = [&](const ResultRecord& r) {
@@ -108,11 +108,12 @@ Rates simulate(int seeds, int null_pairs, int power_pairs, uint64_t seed) {
   std::vector<SimCell> cells;
   std::set<std::string> artefacts;
   for (const auto& r : quick_grid_cells()) {
-    cells.push_back({artefacts_of(r), 0});
+    cells.push_back({artefacts_of(r, testing::paper_layout().tables), 0});
     artefacts.insert(cells.back().artefacts.begin(), cells.back().artefacts.end());
   }
   Rng rng(seed);
   CompareOptions o;
+  o.tables = testing::paper_layout().tables;
   o.permutations = 250;  // any count gives an exact level; fewer only coarsen the p-values
   auto pair = [&](const std::string& dropped, uint64_t index) {
     for (auto& c : cells) c.rate = rng.uniform(0.05, 0.95);
@@ -162,7 +163,7 @@ TEST(GateSimulation, QuickGridShapeHasTheCellsOfThePaperGrid) {
   EXPECT_EQ(cells.size(), 248u);  // `dspbench sweep --dry-run --profile quick`: 744 runs of 3 seeds
   std::map<std::string, int> per;
   for (const auto& r : cells)
-    for (const auto& a : artefacts_of(r)) ++per[a];
+    for (const auto& a : artefacts_of(r, testing::paper_layout().tables)) ++per[a];
   EXPECT_EQ(per["noise_types"], 70);
   EXPECT_EQ(per["demo_counts"], 60);
   EXPECT_EQ(per["baselines"], 18);

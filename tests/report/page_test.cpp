@@ -20,7 +20,7 @@ ReportFiles make_report(const std::string& name, ReportOptions o = {}) {
   const std::string dir = testing::fresh_dir(name);
   testing::write_fake_results(dir, testing::plausible, 5);
   o.reps = 500;
-  return write_report(dir, "", o);
+  return write_report(dir, "", testing::paper_layout(), o);
 }
 
 TEST(ReportPage, WritesTablesClaimsAndPage) {

@@ -12,7 +12,7 @@ namespace dspbench::report {
 namespace {
 
 TEST(PaperTables, FiveTablesWithTheirNames) {
-  const auto tables = paper_tables();
+  const auto tables = testing::paper_layout().paper_tables();
   std::vector<std::string> names;
   for (const auto& t : tables) names.push_back(t.name);
   EXPECT_EQ(names, (std::vector<std::string>{"baselines", "noise_types", "filter_modes", "demo_counts", "mixes"}));
@@ -22,7 +22,7 @@ TEST(PaperTables, EveryPaperKeyIsInReportedCsv) {
   const std::string path = paper_numbers_path();  // shipped in paper/, copied into the build's data directory
   const auto reported = read_reported(path);
   std::map<std::string, int> per_table;
-  for (const auto& t : paper_tables())
+  for (const auto& t : testing::paper_layout().paper_tables())
     for (const auto& c : t.cells) {
       if (c.paper_key.empty()) continue;
       EXPECT_TRUE(reported.count(c.paper_key)) << t.name << ": " << c.paper_key;
@@ -38,7 +38,7 @@ TEST(PaperTables, EveryPaperKeyIsInReportedCsv) {
 }
 
 TEST(PaperTables, NoiseTypesColumnsMapToMethods) {
-  const auto tables = paper_tables();
+  const auto tables = testing::paper_layout().paper_tables();
   const auto& nt = tables[1];
   bool found = false;
   for (const auto& c : nt.cells)
@@ -59,7 +59,7 @@ TEST(PaperTables, AggregatesEmptyCellsBoldAndCaption) {
   const std::string dir = testing::fresh_dir("tables");
   testing::write_fake_results(dir, testing::plausible, 3);
   const auto results = read_results(dir + "/results.csv");
-  const auto tables = paper_tables();
+  const auto tables = testing::paper_layout().paper_tables();
   const TableContext ctx = context_from_results("fake", results);
   EXPECT_EQ(ctx.seeds, (std::vector<uint64_t>{1, 2, 3}));
   EXPECT_EQ(ctx.eval_episodes, 20);
@@ -101,7 +101,7 @@ TEST(PaperTables, AggregatesEmptyCellsBoldAndCaption) {
 }
 
 TEST(PaperTables, NeedleReachTableIsKept) {
-  const auto t = needle_reach_table();
+  const auto t = testing::paper_table("needle_reach");
   EXPECT_EQ(t.name, "needle_reach");
   EXPECT_EQ(t.cells.size(), 6u);
   EXPECT_EQ(t.cells[2].threshold, "mean");

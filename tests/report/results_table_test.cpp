@@ -8,6 +8,7 @@
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "tests/error_text.hpp"
+#include "tests/report/fixtures.hpp"
 
 namespace dspbench::report {
 namespace {
@@ -32,7 +33,7 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   ASSERT_EQ(results.size(), 7u);
   std::map<std::string, PaperValue> reported = {{reported_key("baselines", "NeedleReach", "DSP"), {"1.00", "0.01"}},
                                                 {reported_key("baselines", "NeedleReach", "BC"), {"1.00", "0.00"}}};
-  const auto cells = aggregate_table(needle_reach_table(), results, reported, 1, 2000);
+  const auto cells = aggregate_table(testing::paper_table("needle_reach"), results, reported, 1, 2000);
   ASSERT_EQ(cells.size(), 6u);
   const AggregatedCell& bc = cells[0];
   const AggregatedCell& dsp = cells[2];
@@ -47,7 +48,7 @@ TEST(ResultsTable, AggregatesSeedsWithIqmAndPutsThePaperBeside) {
   EXPECT_EQ(bc.failed, 1);          // ... and the table says so
   EXPECT_EQ(dsp.failed, 0);
   EXPECT_EQ(cells[1].runs, 0);      // no dp rows: an empty cell, printed as --
-  const std::string latex = table_latex(needle_reach_table(), cells, "test");
+  const std::string latex = table_latex(testing::paper_table("needle_reach"), cells, "test");
   EXPECT_NE(latex.find("\\toprule"), std::string::npos);
   EXPECT_NE(latex.find("\\textbf{0.90}"), std::string::npos) << latex;
   EXPECT_NE(latex.find("(paper 1.00$\\pm$0.01)"), std::string::npos) << latex;  // the paper's ± is printed
@@ -172,7 +173,7 @@ TEST(ResultsTable, BadFilesAreNamed) {
   // Sealed in line, as before sidecars: the header line shifts the row to line 3.
   const std::string older = std::filesystem::path(path).replace_filename("dspbench_table_older.csv").string();
   write_file_atomically(older, file_format::seal("results", read_file(path), older));
-  EXPECT_NE(testing::error_text([&] { read_results(older); }).find(older + ":3: success_rate 1.7"), std::string::npos);
+  EXPECT_NE(dspbench::testing::error_text([&] { read_results(older); }).find(older + ":3: success_rate 1.7"), std::string::npos);
 }
 
 TEST(ResultsTable, ReadsThePapersNumbers) {

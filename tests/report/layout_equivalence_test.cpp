@@ -1,11 +1,21 @@
-// The paper's tables as TableSpecs: which result cells fill which (row, column), and the
+// TEMPORARY (the equivalence check of the grid-declared layouts): the former hand-written TableSpecs: which result cells fill which (row, column), and the
 // reported.csv key of the paper's own value beside each.
+#include <gtest/gtest.h>
+
 #include <string>
 #include <vector>
 
 #include "report/results_table.hpp"
+#include "tests/report/fixtures.hpp"
 
-namespace dspbench::report {
+namespace dspbench::report::legacy {
+TableSpec needle_reach_table();
+std::vector<TableSpec> paper_tables();
+const std::map<std::string, std::string>& trajectory_noise_by_task();
+const std::vector<std::pair<std::string, std::vector<std::string>>>& task_categories();
+}
+
+namespace dspbench::report::legacy {
 
 TableSpec needle_reach_table() {
   TableSpec t;
@@ -226,4 +236,50 @@ std::vector<TableSpec> paper_tables() {
   return {baselines_table(), noise_types_table(), filter_modes_table(), demo_counts_table(), mixes_table()};
 }
 
+}  // namespace dspbench::report::legacy
+
+namespace dspbench::report {
+namespace {
+
+void expect_same(const TableSpec& a, const TableSpec& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.caption, b.caption) << a.name;
+  EXPECT_EQ(a.bold_per_column, b.bold_per_column) << a.name;
+  ASSERT_EQ(a.cells.size(), b.cells.size()) << a.name;
+  for (size_t i = 0; i < a.cells.size(); ++i) {
+    const TableCell& x = a.cells[i];
+    const TableCell& y = b.cells[i];
+    const std::string at = a.name + " cell " + std::to_string(i) + " (" + x.setting + " / " + x.method_label + ")";
+    EXPECT_EQ(x.setting, y.setting) << at;
+    EXPECT_EQ(x.method_label, y.method_label) << at;
+    EXPECT_EQ(x.task, y.task) << at;
+    EXPECT_EQ(x.method, y.method) << at;
+    EXPECT_EQ(x.noise, y.noise) << at;
+    EXPECT_EQ(x.clean, y.clean) << at;
+    EXPECT_EQ(x.perturbed, y.perturbed) << at;
+    EXPECT_EQ(x.paper_key, y.paper_key) << at;
+    EXPECT_EQ(x.paper_note, y.paper_note) << at;
+    EXPECT_EQ(x.tasks, y.tasks) << at;
+    EXPECT_EQ(x.category, y.category) << at;
+    EXPECT_EQ(x.task_noise, y.task_noise) << at;
+    if (x.method == "dsp") {
+      EXPECT_EQ(x.threshold, y.threshold) << at;
+      EXPECT_EQ(x.mode, y.mode) << at;
+      EXPECT_EQ(x.filter_clean, y.filter_clean) << at;
+    }
+  }
+}
+
+TEST(LayoutEquivalence, GridDeclaredTablesEqualTheFormerHandWrittenOnes) {
+  const auto& layout = testing::paper_layout();
+  std::vector<TableSpec> old = legacy::paper_tables();
+  old.insert(old.begin(), legacy::needle_reach_table());
+  ASSERT_EQ(layout.tables.size(), old.size());
+  for (size_t i = 0; i < old.size(); ++i) expect_same(old[i], layout.tables[i]);
+  std::vector<std::string> paper;
+  for (const auto& t : layout.paper_tables()) paper.push_back(t.name);
+  EXPECT_EQ(paper, (std::vector<std::string>{"baselines", "noise_types", "filter_modes", "demo_counts", "mixes"}));
+}
+
+}  // namespace
 }  // namespace dspbench::report
