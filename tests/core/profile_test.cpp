@@ -27,6 +27,7 @@ TEST(Profile, ShippedProfilesLoad) {
   EXPECT_EQ(paper.batch_size, 256);
   EXPECT_EQ(paper.seeds.size(), 5u);
   EXPECT_EQ(paper.eval_episodes, 50);
+  EXPECT_EQ(paper.eval_every, 10000);  // where a killed cell resumes from
 }
 
 TEST(Profile, UnknownKeyNamesFileAndLine) {
