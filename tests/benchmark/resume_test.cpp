@@ -17,6 +17,7 @@
 #include "core/profile.hpp"
 #include "core/snapshot.hpp"
 #include "tests/benchmark/command.hpp"
+#include "tests/benchmark/results_text.hpp"
 
 namespace dspbench {
 namespace {
@@ -70,31 +71,7 @@ std::string write_profile(const std::string& dir) {
 
 // results.csv with wall_seconds blanked and the resume marks of method_options removed.
 std::string comparable_results(const std::string& dir) {
-  std::istringstream in(file_format::read_sealed(dir + "/results.csv", "results"));
-  std::string line, out;
-  std::getline(in, line);
-  out += line + "\n";
-  size_t wall = 0;
-  {
-    std::istringstream header(line);
-    std::string name;
-    for (size_t i = 0; std::getline(header, name, ','); ++i)
-      if (name == "wall_seconds") wall = i;
-  }
-  EXPECT_GT(wall, 0u);
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells(1);
-    bool quoted = false;
-    for (char c : line) {
-      if (c == '"') quoted = !quoted;
-      if (c == ',' && !quoted) cells.emplace_back();
-      else cells.back() += c;
-    }
-    cells[wall].clear();
-    for (const auto& c : cells) out += c + ",";
-    out += "\n";
-  }
-  return without_resume_marks(out);
+  return without_resume_marks(test_support::results_without_wall_time(dir));
 }
 
 // Every file of results/cells/ whose name ends in `suffix`, by name, with its bytes.

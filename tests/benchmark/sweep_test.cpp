@@ -22,6 +22,7 @@
 #include "core/atomic_file.hpp"
 #include "core/file_format.hpp"
 #include "tests/benchmark/command.hpp"
+#include "tests/benchmark/results_text.hpp"
 #include "tests/error_text.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
@@ -36,36 +37,7 @@ using test_support::CommandResult;
 CommandResult run(const std::string& args) { return test_support::run_dspbench(args); }
 std::string temp_dir(const std::string& name) { return test_support::fresh_temp_dir("dspbench_sweep_" + name); }
 
-// results.csv with the wall_seconds column blanked: the rest of a row is a pure function of its key.
-std::string results_without_wall_time(const std::string& dir) {
-  std::istringstream in(file_format::read_sealed(dir + "/results.csv", "results"));
-  std::string line, out;
-  std::getline(in, line);
-  out += line + "\n";
-  size_t wall = 0;
-  {
-    std::istringstream header(line);
-    std::string name;
-    for (size_t i = 0; std::getline(header, name, ','); ++i)
-      if (name == "wall_seconds") wall = i;
-  }
-  EXPECT_GT(wall, 0u);
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::string cell;
-    bool quoted = false;
-    for (char c : line) {
-      if (c == '"') quoted = !quoted;
-      if (c == ',' && !quoted) cells.push_back(cell), cell.clear();
-      else cell += c;
-    }
-    cells.push_back(cell);
-    cells[wall].clear();
-    for (const auto& c : cells) out += c + ",";
-    out += "\n";
-  }
-  return out;
-}
+using test_support::results_without_wall_time;
 
 int done_cells(const std::string& dir) {
   int n = 0;
