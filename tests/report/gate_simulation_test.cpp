@@ -166,12 +166,12 @@ TEST(GateSimulation, QuickGridShapeHasTheCellsOfThePaperGrid) {
     for (const auto& a : artefacts_of(r, testing::paper_layout().tables)) ++per[a];
   EXPECT_EQ(per["noise_types"], 70);
   EXPECT_EQ(per["demo_counts"], 60);
-  EXPECT_EQ(per["baselines"], 18);
+  EXPECT_EQ(per["baselines"], 20);  // BC and DSP on the nine tasks the paper reports, and on ActiveTrack
   EXPECT_EQ(per["needle_reach"], 6);
-  // the thresholds figure's non-default thresholds, strict_readings' μ̂ − σ̂² cells, DP on clean data
-  // (but NeedleReach's, in needle_reach) and ActiveTrack, which no paper table prints; the thresholds
-  // figure's two type-1 strict_var cells are strict_readings' too
-  EXPECT_EQ(per["other"], 24 + 17 - 2 + 9 + 2);
+  // the thresholds figure's non-default thresholds, strict_readings' μ̂ − σ̂² cells and DP on clean
+  // data (but NeedleReach's, in needle_reach), which no table prints; the thresholds figure's two
+  // type-1 strict_var cells are strict_readings' too
+  EXPECT_EQ(per["other"], 24 + 17 - 2 + 9);
 }
 
 // Holm over permutation p-values bounds the rate by 0.05 in theory, and with nearly independent
