@@ -53,7 +53,10 @@ class SnapshotWriter {
   const std::string& bytes() const { return bytes_; }
 
  private:
-  void append(const void* data, size_t size) { bytes_.append(static_cast<const char*>(data), size); }
+  // An empty vector's data() may be null, which memcpy and append must not see even for 0 bytes.
+  void append(const void* data, size_t size) {
+    if (size > 0) bytes_.append(static_cast<const char*>(data), size);
+  }
   template <class T>
   void put(const T& value);
 
@@ -143,7 +146,8 @@ void SnapshotReader::get(T& value) {
     if (size > bytes_.size() - offset_) fail("a list of " + std::to_string(size) + " values runs past the end");
     value.resize(size);
     if constexpr (std::is_arithmetic_v<Element> && !std::is_same_v<Element, bool>) {
-      std::memcpy(value.data(), take(size * sizeof(Element), "a list"), size * sizeof(Element));
+      const char* from = take(size * sizeof(Element), "a list");
+      if (size > 0) std::memcpy(value.data(), from, size * sizeof(Element));
     } else {
       for (auto&& element : value) {
         Element e{};
@@ -169,7 +173,8 @@ void SnapshotReader::same_size(std::vector<T, A>& values, const char* what) {
   get(size);
   if (size != values.size())
     fail(std::string(what) + " has " + std::to_string(size) + " values, this run " + std::to_string(values.size()));
-  std::memcpy(values.data(), take(size * sizeof(T), what), size * sizeof(T));
+  const char* from = take(size * sizeof(T), what);
+  if (size > 0) std::memcpy(values.data(), from, size * sizeof(T));
 }
 
 }  // namespace dspbench
