@@ -18,11 +18,14 @@ std::string replace_all(std::string text, const std::string& from, const std::st
 }
 
 void demand_keys(const toml::table& table, const std::set<std::string>& known, const char* what, const std::string& source) {
-  for (const auto& [key, value] : table) {
-    if (known.count(std::string(key.str()))) continue;
+  for (const auto& entry : table) {
+    // Named copies: clang 14 cannot capture structured bindings in DSP_FAIL's lambda.
+    const std::string name(entry.first.str());
+    if (known.count(name)) continue;
+    const std::string at = toml_line(source, entry.second);
     std::string list;
     for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-    DSP_FAIL(toml_line(source, value) << ": unknown " << what << " key '" << key.str() << "' (known: " << list << ")");
+    DSP_FAIL(at << ": unknown " << what << " key '" << name << "' (known: " << list << ")");
   }
 }
 
