@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "baselines/bc_model.hpp"
+#include "baselines/sections.hpp"
 #include "core/batch_sampler.hpp"
 #include "core/fault.hpp"
 #include "core/error.hpp"
@@ -11,6 +12,14 @@
 #include "core/rng.hpp"
 
 namespace dspbench {
+
+// BC's schedule and learning rate (ours: the paper gives neither for BC).
+const MethodSection& baselines::bc_section() {
+  static const MethodSection section{"bc",
+                                     {{"steps", "bc_steps", true, 100000, 1, 100000000},
+                                      {"lr", "bc_lr", false, 1e-3, 0, 1, MethodOption::Group::optimiser}}};
+  return section;
+}
 
 namespace {
 
@@ -46,7 +55,8 @@ class BehaviourCloning : public Method {
     options.obs_dim = mix.input_dim();
     options.act_dim = mix.act_dim();
     options.hidden_dim = profile.hidden_dim;
-    options.lr = static_cast<float>(profile.bc_lr);
+    options.lr = static_cast<float>(profile.option(baselines::bc_section(), "lr"));
+    const int steps = profile.integer_option(baselines::bc_section(), "steps");
     for (const auto& [k, v] : baselines::option_pairs(options)) outcome.options.emplace_back("bc." + k, v);
     outcome.options.emplace_back("normalization", profile.normalization().describe());
     outcome.options.emplace_back("batching", "uniform with replacement");
@@ -61,7 +71,7 @@ class BehaviourCloning : public Method {
     const StateWriter write_state = state;
     const int done = train.resume.restore(state);
     const int fault_loss = fault_step("bc.loss"), fault_weights = fault_step("bc.weights");
-    for (int s = done; s < profile.bc_steps; ++s) {
+    for (int s = done; s < steps; ++s) {
       sampler.draw(train_rng);
       float loss = model->train_step(sampler.inputs(), sampler.actions(), train_rng);
       if (s + 1 == fault_loss) loss = std::numeric_limits<float>::quiet_NaN();
@@ -71,7 +81,7 @@ class BehaviourCloning : public Method {
       const bool bad_loss = !std::isfinite(loss);
       // Weights are checked every 100 steps and at the last (non-finite weights make the next
       // loss non-finite anyway; a full scan per step would cost ~8% of a BC step).
-      const bool check_weights = (s + 1) % 100 == 0 || s + 1 == profile.bc_steps || s + 1 == fault_weights;
+      const bool check_weights = (s + 1) % 100 == 0 || s + 1 == steps || s + 1 == fault_weights;
       if (bad_loss || (check_weights && !model->parameters().all_finite())) {
         outcome.diverged = true;
         outcome.diverged_at_step = s + 1;

@@ -1,4 +1,4 @@
-// The diffusion policy trained unfiltered on one dataset for the profile's dp_steps: the
+// The diffusion policy trained unfiltered on one dataset for [method.dp] steps: the
 // "dp" method on D ∪ D̃ and the filter's two bounds ("clean_only", "oracle") on their subsets.
 #pragma once
 

@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "baselines/diffusion_on.hpp"
+#include "baselines/sections.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
 #include "diffusion/diffusion_policy.hpp"
@@ -13,6 +14,12 @@
 namespace dspbench {
 
 namespace baselines {
+
+// The paper's 100k steps unless a profile says otherwise; the bound keeps a step count within int.
+const MethodSection& dp_section() {
+  static const MethodSection section{"dp", {{"steps", "dp_steps", true, 100000, 1, 100000000}}};
+  return section;
+}
 
 std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, const Profile& profile,
                                            const TrainOptions& train, Rng& rng, TrainOutcome& outcome) {
@@ -26,14 +33,15 @@ std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, 
   auto state = [&](auto& io) { io(*model, train_rng, outcome); };
   checkpoints.state = state;
   const int done = train.resume.restore(state);
+  const int steps = profile.integer_option(dp_section(), "steps");
   const int fault = fault_step("dp.weights");  // test hook (core/fault.hpp); -1 in real runs
-  if (fault > 0 && fault < profile.dp_steps && done <= fault) {
+  if (fault > 0 && fault < steps && done <= fault) {
     if (diffusion::train_unfiltered(*model, sampler, done, fault, train_rng, outcome, &checkpoints)) {
       model->parameters().values()[0] = std::numeric_limits<float>::quiet_NaN();
-      diffusion::train_unfiltered(*model, sampler, fault, profile.dp_steps, train_rng, outcome, &checkpoints);
+      diffusion::train_unfiltered(*model, sampler, fault, steps, train_rng, outcome, &checkpoints);
     }
   } else {
-    diffusion::train_unfiltered(*model, sampler, done, profile.dp_steps, train_rng, outcome, &checkpoints);
+    diffusion::train_unfiltered(*model, sampler, done, steps, train_rng, outcome, &checkpoints);
   }
   return t.policy();
 }

@@ -132,7 +132,7 @@ std::string ResultRow::get(const std::string& name) const {
 std::string cell_key(const CellConfig& config, const Profile& profile) {
   KeyValues all = config.identity();
   all.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
-  for (const auto& kv : profile.describe()) all.push_back(kv);
+  for (const auto& kv : describe_profile(profile)) all.push_back(kv);
   // The code enters through its source digest, not the commit: a commit that changes no
   // source of a cell (documentation, the report) keeps every cached cell.
   for (const auto& kv : build_provenance()) {
@@ -261,7 +261,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
   c.emplace_back("wall_seconds", fixed(wall, 2));
   c.emplace_back("config_hash", key);
-  for (const auto& kv : profile.describe()) c.push_back(kv);
+  for (const auto& kv : describe_profile(profile)) c.push_back(kv);
   std::string options;
   for (const auto& [k, v] : outcome.options) options += k + "=" + v + ";";
   if (train_options.resume.step > 0) options += "resumed_from_step=" + std::to_string(train_options.resume.step) + ";";

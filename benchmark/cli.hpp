@@ -17,6 +17,7 @@ struct Subcommand {
 };
 
 Subcommand add_tasks(CLI::App& app);
+Subcommand add_methods(CLI::App& app);  // benchmark/cli_methods.cpp
 Subcommand add_expert(CLI::App& app);
 Subcommand add_train(CLI::App& app);
 Subcommand add_threshold(CLI::App& app);

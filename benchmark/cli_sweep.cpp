@@ -11,6 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/dir_lock.hpp"
 #include "core/error.hpp"
+#include "core/method.hpp"
 #include "core/profile.hpp"
 #include "report/page.hpp"
 

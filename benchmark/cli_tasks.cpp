@@ -11,6 +11,7 @@
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
+#include "core/method.hpp"
 #include "core/profile.hpp"
 #include "core/provenance.hpp"
 #include "data/action_noise.hpp"

@@ -9,6 +9,7 @@
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
+#include "core/method.hpp"
 #include "core/file_format.hpp"
 #include "data/demonstrations.hpp"
 #include "core/profile.hpp"

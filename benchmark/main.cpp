@@ -27,7 +27,7 @@ int run(int argc, char** argv) {
   CLI::App app{"dspbench: reproducibility suite for the Diffusion Stabilizer Policy paper"};
   app.require_subcommand(1);
   const std::vector<Subcommand> subcommands = {
-      add_tasks(app), add_expert(app), add_train(app), add_threshold(app), add_sweep(app), add_report(app),
+      add_tasks(app), add_methods(app), add_expert(app), add_train(app), add_threshold(app), add_sweep(app), add_report(app),
       add_stats(app),
       add_compare(app),
       add_page(app),

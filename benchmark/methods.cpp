@@ -1,6 +1,11 @@
 // The method registry: a new method is one file plus one line here.
 #include "core/method.hpp"
 
+#include <algorithm>
+
+#include "baselines/sections.hpp"
+#include "dsp/dsp_section.hpp"
+
 namespace dspbench {
 
 std::unique_ptr<Method> make_bc_method();
@@ -11,9 +16,14 @@ std::unique_ptr<Method> make_oracle_method();
 std::unique_ptr<Method> make_dsp_oracle_method();
 
 namespace {
-int bc_steps(const Profile& p) { return p.bc_steps; }
-int dp_steps(const Profile& p) { return p.dp_steps; }
-int dsp_steps(const Profile& p) { return p.dsp_stage1_steps + p.dsp_stage2_steps; }
+using baselines::bc_section;
+using baselines::dp_section;
+using dsp::dsp_section;
+int bc_steps(const Profile& p) { return p.integer_option(bc_section(), "steps"); }
+int dp_steps(const Profile& p) { return p.integer_option(dp_section(), "steps"); }
+int dsp_stage1(const Profile& p) { return p.integer_option(dsp_section(), "stage1_steps"); }
+int dsp_stage2(const Profile& p) { return p.integer_option(dsp_section(), "stage2_steps"); }
+int dsp_steps(const Profile& p) { return dsp_stage1(p) + dsp_stage2(p); }
 
 // CPU-seconds on the development machine (2-vCPU Zen 5), at batch 256 and hidden 512: the
 // diffusion steps are dspbench_micro's medians with two processes side by side, one thread each,
@@ -25,11 +35,11 @@ constexpr double kBcStep = 0.0062;         // s per BC step (train slope)
 constexpr double kSamplePass = 0.0103;     // s per 5-step sampling pass on 256 samples
 constexpr double kBcCall = kBcStep / 3;    // forward only
 
-double bc_seconds(const Profile& p, bool) { return p.bc_steps * kBcStep; }
-double dp_seconds(const Profile& p, bool) { return p.dp_steps * kDiffusionStep; }
+double bc_seconds(const Profile& p, bool) { return bc_steps(p) * kBcStep; }
+double dp_seconds(const Profile& p, bool) { return dp_steps(p) * kDiffusionStep; }
 // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
 double dsp_seconds(const Profile& p, bool scored) {
-  return p.dsp_stage1_steps * kDiffusionStep + p.dsp_stage2_steps * (scored ? kStage2Step : kDiffusionStep);
+  return dsp_stage1(p) * kDiffusionStep + dsp_stage2(p) * (scored ? kStage2Step : kDiffusionStep);
 }
 double dsp_unscored_seconds(const Profile& p, bool) { return dsp_seconds(p, false); }
 }  // namespace
@@ -37,19 +47,30 @@ double dsp_unscored_seconds(const Profile& p, bool) { return dsp_seconds(p, fals
 Registry<MethodEntry>& method_registry() {
   static Registry<MethodEntry> registry("method", {
       {"bc", "behaviour cloning: MLP regression of actions (MSE), on D+D~", &make_bc_method, &bc_steps, "BC", "",
-       false, &bc_seconds, kBcCall},
+       false, &bc_seconds, kBcCall, &bc_section},
       {"dp", "diffusion policy on D+D~ unfiltered (the paper's 'Perturbed' column when N~>0)", &make_dp_method,
-       &dp_steps, "DP", "Perturbed", false, &dp_seconds, kSamplePass},
+       &dp_steps, "DP", "Perturbed", false, &dp_seconds, kSamplePass, &dp_section},
       {"dsp", "Diffusion Stabilizer Policy: stage 1 on D, stage 2 on D+D~ filtered by the action error",
-       &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass},
+       &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass, &dsp_section},
       {"clean_only", "bound: the diffusion policy of dp on D alone (D~ thrown away)", &make_clean_only_method,
-       &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass},
+       &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass, &dp_section},
       {"oracle", "bound: the diffusion policy of dp on D+D~ less the transitions labelled perturbed (a perfect filter)",
-       &make_oracle_method, &dp_steps, "Oracle", "", false, &dp_seconds, kSamplePass},
+       &make_oracle_method, &dp_steps, "Oracle", "", false, &dp_seconds, kSamplePass, &dp_section},
       {"dsp_oracle", "not the paper's: DSP's two stages with a perfect filter (stage 2 leaves out D~'s samples labelled perturbed)",
-       &make_dsp_oracle_method, &dsp_steps, "DSP, oracle filter", "", false, &dsp_unscored_seconds, kSamplePass},
+       &make_dsp_oracle_method, &dsp_steps, "DSP, oracle filter", "", false, &dsp_unscored_seconds, kSamplePass,
+       &dsp_section},
   });
   return registry;
+}
+
+MethodSections method_sections() {
+  MethodSections out;
+  for (const auto& m : method_registry()) {
+    if (!m.section) continue;
+    const MethodSection* s = &m.section();
+    if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  }
+  return out;
 }
 
 const MethodEntry& find_method(const std::string& name) { return method_registry().find(name); }

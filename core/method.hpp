@@ -160,6 +160,9 @@ struct MethodEntry {
   // score), and of one policy call on 256 rows; the sweep's cost model scales both.
   double (*train_seconds)(const Profile&, bool scored) = nullptr;
   double call_seconds = 0;
+  // The profile section it reads, [method.<name>] (several methods may share one: the filter's
+  // bounds read dp's); null for a method without options.
+  const MethodSection& (*section)() = nullptr;
 
   const std::string& label_for(int perturbed_episodes) const {
     return perturbed_episodes > 0 && !mix_label.empty() ? mix_label : label;
@@ -169,6 +172,16 @@ struct MethodEntry {
 // Every method the suite knows, in presentation order (mutable only for add() at start-up: a
 // test's own method).
 Registry<MethodEntry>& method_registry();
+// Every registered method's profile section, once each, in registry order (the order of their
+// results columns).
+MethodSections method_sections();
+// A profile read against those sections (core/profile.hpp).
+inline Profile load_profile(const std::string& name_or_path) { return load_profile(name_or_path, method_sections()); }
+inline Profile parse_profile(const std::string& toml_text, const std::string& source_name) {
+  return parse_profile(toml_text, source_name, method_sections());
+}
+// Its values as results columns, with every registered method's options.
+inline KeyValues describe_profile(const Profile& profile) { return profile.describe(method_sections()); }
 // The entry of `name`; throws Error naming the unknown method and suggesting the nearest name.
 const MethodEntry& find_method(const std::string& name);
 std::unique_ptr<Method> make_method(const std::string& name);

@@ -36,10 +36,6 @@ struct IntegerKey {
 constexpr int64_t kMaxSteps = 100000000;  // 1000 × the paper's 100k
 const IntegerKey kIntegerKeys[] = {
     {"eval_episodes", &Profile::eval_episodes, 10000},  {"batch_size", &Profile::batch_size, 16384},
-    {"bc_steps", &Profile::bc_steps, kMaxSteps},         {"dp_steps", &Profile::dp_steps, kMaxSteps},
-    {"dsp_stage1_steps", &Profile::dsp_stage1_steps, kMaxSteps},
-    {"dsp_stage2_steps", &Profile::dsp_stage2_steps, kMaxSteps},
-    {"filter_log_every", &Profile::filter_log_every, kMaxSteps},
     {"hidden_dim", &Profile::hidden_dim, 2048},          {"emb_dim", &Profile::emb_dim, 2048},
     {"eval_every", &Profile::eval_every, kMaxSteps, 0},
 };
@@ -77,34 +73,116 @@ std::string read_string(const toml::table& table, const std::string& source, con
   DSP_DEMAND(node->is_string(), toml_line(source, *node) << ": '" << key << "' must be a string, got " << toml_type_name(*node));
   return *node->value<std::string>();
 }
-}  // namespace
 
-KeyValues Profile::describe() const {
-  std::string seed_list;
-  for (auto s : seeds) seed_list += (seed_list.empty() ? "" : " ") + std::to_string(s);
-  return {{"profile", name},
-          {"profile.seeds", seed_list},
-          {"profile.eval_episodes", std::to_string(eval_episodes)},
-          {"profile.batch_size", std::to_string(batch_size)},
-          {"profile.bc_steps", std::to_string(bc_steps)},
-          {"profile.dp_steps", std::to_string(dp_steps)},
-          {"profile.dsp_stage1_steps", std::to_string(dsp_stage1_steps)},
-          {"profile.dsp_stage2_steps", std::to_string(dsp_stage2_steps)},
-          {"profile.filter_log_every", std::to_string(filter_log_every)},
-          {"profile.perturb_share", format_double(perturb_share)},
-          {"profile.hidden_dim", std::to_string(hidden_dim)},
-          {"profile.emb_dim", std::to_string(emb_dim)},
-          {"profile.schedule", schedule},
-          {"profile.ema_rate", format_double(ema_rate)},
-          {"profile.bc_lr", format_double(bc_lr)},
-          {"profile.input_range_floor", format_double(input_range_floor)},
-          {"profile.input_clip", format_double(input_clip)},
-          {"profile.eval_every", std::to_string(eval_every)},
-          {"profile.curve_stop_flat", format_double(curve_stop_flat)},
-          {"profile.action_noise", action_noise}};
+// One value of a [method.<section>] table, type- and range-checked at its line.
+double read_option(const toml::node& node, const std::string& source, const MethodSection& section, const MethodOption& o) {
+  const std::string where = toml_line(source, node) + ": [method." + section.name + "] '" + o.key + "'";
+  double value = 0;
+  if (o.integer) {
+    const auto* integer = node.as_integer();  // as read_integer: a float is a mistake, not a number
+    DSP_DEMAND(integer != nullptr, where << " must be an integer, got " << toml_type_name(node));
+    DSP_DEMAND(integer->get() >= o.min && integer->get() <= o.max,
+               where << " must be an integer in [" << static_cast<int64_t>(o.min) << ", " << static_cast<int64_t>(o.max)
+                     << "], got " << integer->get());
+    return static_cast<double>(integer->get());
+  }
+  DSP_DEMAND(node.is_number(), where << " must be a number, got " << toml_type_name(node));
+  value = node.is_integer() ? static_cast<double>(node.as_integer()->get()) : node.as_floating_point()->get();
+  DSP_DEMAND(std::isfinite(value) && value >= o.min && value <= o.max,
+             where << " must be in [" << format_double(o.min) << ", " << format_double(o.max) << "], got "
+                   << format_double(value));
+  return value;
 }
 
-Profile parse_profile(const std::string& toml_text, const std::string& source) {
+// The [method.<section>] tables: every section and key known, every value in range.
+void read_method_sections(const toml::node& node, const std::string& source, const MethodSections& sections, Profile& p) {
+  const auto* methods = node.as_table();
+  DSP_DEMAND(methods, toml_line(source, node) << ": 'method' must hold tables such as [method.dsp], got "
+                                              << toml_type_name(node));
+  std::vector<std::string> names;
+  for (const MethodSection* s : sections) names.push_back(s->name);
+  for (const auto& entry : *methods) {
+    // Named, not structured bindings: clang 14 cannot capture those in DSP_FAIL's lambda.
+    const std::string name(entry.first.str());
+    const toml::node& table_node = entry.second;
+    const auto found = std::find_if(sections.begin(), sections.end(), [&](const MethodSection* s) { return s->name == name; });
+    if (found == sections.end())
+      DSP_FAIL(toml_line(source, table_node) << ": [method." << name << "]: " << unknown_name_message("method section", name, names));
+    const MethodSection& section = **found;
+    const auto* table = table_node.as_table();
+    DSP_DEMAND(table, toml_line(source, table_node) << ": 'method." << name << "' must be a table, got " << toml_type_name(table_node));
+    for (const auto& kv : *table) {
+      const std::string k(kv.first.str());
+      const toml::node& value = kv.second;
+      const MethodOption* o = section.option(k);
+      if (!o) {
+        std::string known;
+        for (const auto& opt : section.options) known += (known.empty() ? "" : ", ") + opt.key;
+        DSP_FAIL(toml_line(source, value) << ": unknown key '" << k << "' in [method." << name << "] (known: " << known << ")");
+      }
+      p.method_options[name][k] = read_option(value, source, section, *o);
+    }
+    if (section.check) {
+      std::map<std::string, double> all;
+      for (const auto& o : section.options) all[o.key] = p.option(section, o.key);
+      const std::string wrong = section.check(all);
+      DSP_DEMAND(wrong.empty(), toml_line(source, table_node) << ": [method." << name << "] " << wrong);
+    }
+  }
+}
+}  // namespace
+
+const MethodOption* MethodSection::option(const std::string& key) const {
+  for (const auto& o : options)
+    if (o.key == key) return &o;
+  return nullptr;
+}
+
+double Profile::option(const MethodSection& section, const std::string& key) const {
+  const MethodOption* o = section.option(key);
+  DSP_DEMAND(o, "[method." << section.name << "] has no option '" << key << "'");
+  const auto s = method_options.find(section.name);
+  if (s == method_options.end()) return o->fallback;
+  const auto v = s->second.find(key);
+  return v == s->second.end() ? o->fallback : v->second;
+}
+
+void Profile::set_option(const MethodSection& section, const std::string& key, double value) {
+  DSP_DEMAND(section.option(key), "[method." << section.name << "] has no option '" << key << "'");
+  method_options[section.name][key] = value;
+}
+
+KeyValues Profile::describe(const MethodSections& sections) const {
+  std::string seed_list;
+  for (auto s : seeds) seed_list += (seed_list.empty() ? "" : " ") + std::to_string(s);
+  const auto options = [&](MethodOption::Group group, KeyValues& out) {
+    for (const MethodSection* s : sections)
+      for (const auto& o : s->options)
+        if (o.group == group)
+          out.emplace_back("profile." + o.column, o.integer ? std::to_string(integer_option(*s, o.key)) : format_double(option(*s, o.key)));
+  };
+  KeyValues out = {{"profile", name},
+                   {"profile.seeds", seed_list},
+                   {"profile.eval_episodes", std::to_string(eval_episodes)},
+                   {"profile.batch_size", std::to_string(batch_size)}};
+  options(MethodOption::Group::schedule, out);
+  for (auto& kv : KeyValues{{"profile.perturb_share", format_double(perturb_share)},
+                            {"profile.hidden_dim", std::to_string(hidden_dim)},
+                            {"profile.emb_dim", std::to_string(emb_dim)},
+                            {"profile.schedule", schedule},
+                            {"profile.ema_rate", format_double(ema_rate)}})
+    out.push_back(std::move(kv));
+  options(MethodOption::Group::optimiser, out);
+  for (auto& kv : KeyValues{{"profile.input_range_floor", format_double(input_range_floor)},
+                            {"profile.input_clip", format_double(input_clip)},
+                            {"profile.eval_every", std::to_string(eval_every)},
+                            {"profile.curve_stop_flat", format_double(curve_stop_flat)},
+                            {"profile.action_noise", action_noise}})
+    out.push_back(std::move(kv));
+  return out;
+}
+
+Profile parse_profile(const std::string& toml_text, const std::string& source, const MethodSections& sections) {
   toml::table table;
   try {
     table = toml::parse(toml_text, source);
@@ -114,15 +192,21 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
     DSP_FAIL(where.str());
   }
   static const std::set<std::string> known = {
-      "name", "description", "seeds", "eval_episodes", "batch_size", "bc_steps", "dp_steps",
-      "dsp_stage1_steps", "dsp_stage2_steps", "filter_log_every", "perturb_share", "hidden_dim",
-      "emb_dim", "schedule", "ema_rate", "bc_lr", "input_range_floor", "input_clip", "eval_every",
-      "curve_stop_flat", "action_noise"};
-  for (const auto& [key, node] : table) {
-    DSP_DEMAND(known.count(std::string(key.str())), source << ":" << node.source().begin.line
-                                                             << ": unknown profile key '" << key.str() << "'");
+      "name", "description", "seeds", "eval_episodes", "batch_size", "perturb_share", "hidden_dim",
+      "emb_dim", "schedule", "ema_rate", "input_range_floor", "input_clip", "eval_every",
+      "curve_stop_flat", "action_noise", "method"};
+  for (const auto& entry : table) {
+    const std::string k(entry.first.str());
+    const toml::node& node = entry.second;
+    if (known.count(k)) continue;
+    // A key that names an option's results column is a profile written before [method.*].
+    for (const MethodSection* s : sections)
+      for (const auto& o : s->options)
+        DSP_DEMAND(o.column != k, toml_line(source, node) << ": '" << k << "' is now '" << o.key << "' in [method." << s->name << "]");
+    DSP_FAIL(toml_line(source, node) << ": unknown profile key '" << k << "'");
   }
   Profile p;
+  if (const auto* node = table.get("method")) read_method_sections(*node, source, sections, p);
   p.name = read_string(table, source, "name", std::filesystem::path(source).stem().string());
   p.description = read_string(table, source, "description", "");
   if (const auto* node = table.get("seeds")) {
@@ -147,7 +231,6 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   read_real(table, source, "perturb_share", 0.0, 1.0, p.perturb_share);
   read_real(table, source, "ema_rate", 0.0, 1.0, p.ema_rate);
   DSP_DEMAND(p.ema_rate < 1.0, toml_line(source, *table.get("ema_rate")) << ": 'ema_rate' must be below 1, got " << p.ema_rate);
-  read_real(table, source, "bc_lr", 0.0, 1.0, p.bc_lr);
   read_real(table, source, "input_range_floor", 0.0, 1000.0, p.input_range_floor);
   read_real(table, source, "input_clip", 0.0, 1e6, p.input_clip);
   DSP_DEMAND(p.input_clip == 0 || p.input_clip >= 1,
@@ -156,10 +239,6 @@ Profile parse_profile(const std::string& toml_text, const std::string& source) {
   read_real(table, source, "curve_stop_flat", 0.0, 1.0, p.curve_stop_flat);
   DSP_DEMAND(p.curve_stop_flat == 0 || p.eval_every > 0,
              toml_line(source, *table.get("curve_stop_flat")) << ": 'curve_stop_flat' needs 'eval_every' (the checkpoints it reads)");
-  constexpr int64_t kMaxFilterRows = 1000000;  // stage-2 steps / filter_log_every rows are kept in memory
-  DSP_DEMAND(p.dsp_stage2_steps / p.filter_log_every <= kMaxFilterRows,
-             source << ": 'dsp_stage2_steps' / 'filter_log_every' = " << p.dsp_stage2_steps / p.filter_log_every
-                    << " filter-log rows; at most " << kMaxFilterRows);
   p.action_noise = read_string(table, source, "action_noise", p.action_noise);
   DSP_DEMAND(p.action_noise == "executed" || p.action_noise == "recorded",
              toml_line(source, *table.get("action_noise")) << ": 'action_noise' must be 'executed' or 'recorded', got '"
@@ -181,14 +260,14 @@ std::vector<std::string> profile_names() {
   return names;
 }
 
-Profile load_profile(const std::string& name_or_path) {
+Profile load_profile(const std::string& name_or_path, const MethodSections& sections) {
   const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
   const std::string path = is_path ? name_or_path : profiles_directory() + "/" + name_or_path + ".toml";
   if (!is_path && !file_exists(path)) DSP_FAIL(unknown_name_message("profile", name_or_path, profile_names()));
   std::error_code ec;
   DSP_DEMAND(file_exists(path), "cannot read profile '" << path << "': "
                                                          << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
-  return parse_profile(file_format::read_input(path), path);
+  return parse_profile(file_format::read_input(path), path, sections);
 }
 
 }  // namespace dspbench

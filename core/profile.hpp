@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -11,17 +12,33 @@
 
 namespace dspbench {
 
+// One key of a method's profile section, `[method.<section>]`. The method declares it (its
+// registry entry names its section, core/method.hpp); the profile reader range-checks it.
+struct MethodOption {
+  std::string key;
+  std::string column;  // its results column, profile.<column> (the names results have always had)
+  bool integer = true;
+  double fallback = 0, min = 0, max = 0;
+  // Where its column sits in results: with the schedule (after profile.batch_size) or with the
+  // optimiser (after profile.ema_rate).
+  enum class Group { schedule, optimiser } group = Group::schedule;
+};
+// A method's profile section: its options, and a check across them ("" or what is wrong).
+struct MethodSection {
+  std::string name;
+  std::vector<MethodOption> options;
+  std::string (*check)(const std::map<std::string, double>& values) = nullptr;
+  const MethodOption* option(const std::string& key) const;
+};
+// The sections a profile is read against, in results-column order.
+using MethodSections = std::vector<const MethodSection*>;
+
 struct Profile {
   std::string name;
   std::string description;
   std::vector<uint64_t> seeds = {1, 2, 3, 4, 5};
   int eval_episodes = 50;
   int batch_size = 256;
-  int bc_steps = 100000;
-  int dp_steps = 100000;
-  int dsp_stage1_steps = 50000;
-  int dsp_stage2_steps = 50000;
-  int filter_log_every = 1000;   // stage-2 steps between filter-metric rows
   double perturb_share = 0.2;    // share of steps of a perturbed episode that get action noise
   // Where action-level noise acts (data/demonstrations.hpp): "executed" (the arm does the noisy
   // action) or "recorded" (the arm does the expert's; only D̃'s record is noisy).
@@ -30,7 +47,6 @@ struct Profile {
   int emb_dim = 128;
   std::string schedule = "cosine";  // CleanDiffuser's default VP schedule
   double ema_rate = 0.995;          // CleanDiffuser's default
-  double bc_lr = 1e-3;
   // Inputs' normaliser (core/dataset.hpp): range floor in raw units, clip of normalised values.
   double input_range_floor = 0.01;
   double input_clip = 1.5;
@@ -42,14 +58,27 @@ struct Profile {
   // this distance of each other (a curve that is flat); 0 = train the whole schedule.
   double curve_stop_flat = 0;
 
+  // What `[method.<section>]` tables set, section → key → value. A key a profile does not set
+  // takes its option's fallback (`option`), so a method reads the same value either way.
+  std::map<std::string, std::map<std::string, double>> method_options;
+
+  // The value of `section`'s `key`: set by the profile, else the option's fallback.
+  double option(const MethodSection& section, const std::string& key) const;
+  int integer_option(const MethodSection& section, const std::string& key) const {
+    return static_cast<int>(option(section, key));
+  }
+  void set_option(const MethodSection& section, const std::string& key, double value);
+
   NormalizationOptions normalization() const { return {input_range_floor, input_clip}; }
-  KeyValues describe() const;
+  // Every value as "profile.<key>" pairs, the sections' options at their columns.
+  KeyValues describe(const MethodSections& sections) const;
 };
 
 // Loads a profile by name (from the profiles directory) or by path (anything ending in .toml).
-// Errors name the file and the offending key; unknown keys are rejected.
-Profile load_profile(const std::string& name_or_path);
-Profile parse_profile(const std::string& toml_text, const std::string& source_name);
+// Errors name the file and the offending key; unknown keys, sections and section keys are
+// rejected. `sections`: the methods' profile sections (method_sections() in core/method.hpp).
+Profile load_profile(const std::string& name_or_path, const MethodSections& sections);
+Profile parse_profile(const std::string& toml_text, const std::string& source_name, const MethodSections& sections);
 std::vector<std::string> profile_names();
 std::string profiles_directory();
 

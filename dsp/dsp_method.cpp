@@ -7,18 +7,42 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
 #include "diffusion/diffusion_policy.hpp"
+#include "dsp/dsp_section.hpp"
 #include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 
 namespace dspbench {
+
+namespace {
+// Stage-2 steps / filter_log_every rows are kept in memory.
+std::string at_most_a_million_filter_rows(const std::map<std::string, double>& v) {
+  constexpr long kMaxFilterRows = 1000000;
+  const long rows = static_cast<long>(v.at("stage2_steps")) / static_cast<long>(v.at("filter_log_every"));
+  if (rows <= kMaxFilterRows) return "";
+  return "'stage2_steps' / 'filter_log_every' = " + std::to_string(rows) + " filter-log rows; at most " +
+         std::to_string(kMaxFilterRows);
+}
+}  // namespace
+
+// The paper's 100k steps, split evenly (the paper does not say how; ours).
+const MethodSection& dsp::dsp_section() {
+  static const MethodSection section{"dsp",
+                                     {{"stage1_steps", "dsp_stage1_steps", true, 50000, 1, 100000000},
+                                      {"stage2_steps", "dsp_stage2_steps", true, 50000, 1, 100000000},
+                                      {"filter_log_every", "filter_log_every", true, 1000, 1, 100000000}},
+                                     &at_most_a_million_filter_rows};
+  return section;
+}
 
 namespace {
 
@@ -113,8 +137,11 @@ struct Stage2 {
   int resumed;                    // the step a snapshot resumed the run after (0: none)
   int rows() const { return static_cast<int>(data.inputs.rows()); }
   bool droppable(int row) const { return filter.filter_clean || row >= n_clean; }
-  int stage1_end() const { return profile.dsp_stage1_steps; }
-  int stage2_end() const { return profile.dsp_stage1_steps + profile.dsp_stage2_steps; }
+  int stage1_steps() const { return profile.integer_option(dsp::dsp_section(), "stage1_steps"); }
+  int stage2_steps() const { return profile.integer_option(dsp::dsp_section(), "stage2_steps"); }
+  int log_every() const { return profile.integer_option(dsp::dsp_section(), "filter_log_every"); }
+  int stage1_end() const { return stage1_steps(); }
+  int stage2_end() const { return stage1_steps() + stage2_steps(); }
   // The last step stage 2 has done (its first step is stage1_end() + 1).
   int stage2_done() const { return std::max(resumed, stage1_end()); }
 };
@@ -169,7 +196,7 @@ bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Trai
   if (fault_step("dsp.actions") == 1) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
   if (!predicted.allFinite()) {  // the frozen stage-1 policy samples NaN/Inf: nothing to filter with
     outcome.diverged = true;
-    outcome.diverged_at_step = st.profile.dsp_stage1_steps;
+    outcome.diverged_at_step = st.stage1_steps();
     outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
     return false;
   }
@@ -234,8 +261,8 @@ void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
   FilterWindow& window = run.progress.window;
   Rng& train_rng = run.train_rng;
   const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
-  for (int s = st.stage2_done() - st.stage1_end(); s < st.profile.dsp_stage2_steps; ++s) {
-    const int step = st.profile.dsp_stage1_steps + s + 1;
+  for (int s = st.stage2_done() - st.stage1_end(); s < st.stage2_steps(); ++s) {
+    const int step = st.stage1_steps() + s + 1;
     sampler.draw(train_rng);
     model.sample(sampler.inputs(), predicted, run.score_rng, /*use_ema=*/true);
     if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
@@ -260,7 +287,7 @@ void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
     ++outcome.steps;
     if (record_divergence(model, loss, step, outcome)) return;
     const bool stop = st.checkpoints && !st.checkpoints->evaluate(step, outcome);
-    if ((s + 1) % st.profile.filter_log_every == 0 || s + 1 == st.profile.dsp_stage2_steps || stop) {
+    if ((s + 1) % st.log_every() == 0 || s + 1 == st.stage2_steps() || stop) {
       outcome.final_filter = window.close(s + 1);
       outcome.filter_log.push_back(outcome.final_filter);
     }
@@ -279,8 +306,8 @@ void stage2_oracle(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
   std::vector<float> weights(batch);
   Rng& train_rng = run.train_rng;
-  for (int s = st.stage2_done() - st.stage1_end(); s < st.profile.dsp_stage2_steps; ++s) {
-    const int step = st.profile.dsp_stage1_steps + s + 1;
+  for (int s = st.stage2_done() - st.stage1_end(); s < st.stage2_steps(); ++s) {
+    const int step = st.stage1_steps() + s + 1;
     sampler.draw(train_rng);
     for (int b = 0; b < batch; ++b) {
       const bool drop = sampler.from_perturbed(b) && sampler.perturbed()[b];

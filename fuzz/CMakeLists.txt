@@ -3,7 +3,7 @@
 # corpus/<name>/ holds the seed inputs; a run writes new inputs to a scratch copy, never here.
 set(_fuzz_targets grid profile results dataset scores error_list filter_log reported)
 set(_fuzz_lib_grid dspbench_harness)
-set(_fuzz_lib_profile dspbench_core)
+set(_fuzz_lib_profile dspbench_harness)  # the methods' [method.*] sections
 set(_fuzz_lib_results dspbench_report)
 set(_fuzz_lib_dataset dspbench_core)
 set(_fuzz_lib_scores dspbench_report)

@@ -4,6 +4,7 @@
 #include "core/method.hpp"
 #include "core/profile.hpp"
 #include "core/rng.hpp"
+#include "baselines/sections.hpp"
 
 namespace dspbench {
 std::unique_ptr<Method> make_dp_method();          // baselines/dp_method.cpp
@@ -29,7 +30,7 @@ Dataset random_set(int rows, bool from_perturbed, Rng& rng) {
 
 Profile tiny() {
   Profile p = load_profile("smoke");
-  p.dp_steps = 12;
+  p.set_option(baselines::dp_section(), "steps", 12);
   return p;
 }
 

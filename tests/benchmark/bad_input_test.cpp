@@ -109,7 +109,7 @@ TEST(BadInput, NegativeOrZeroCountsAreRefused) {
   const std::string dir = temp_dir("counts");
   const std::string out = " --out " + dir + "/x.csv";
   write_file_atomically(dir + "/zero.toml", "eval_episodes = 0\n");
-  write_file_atomically(dir + "/neg.toml", "seeds = [1]\nbc_steps = -5\n");
+  write_file_atomically(dir + "/neg.toml", "seeds = [1]\n[method.bc]\nsteps = -5\n");
   const std::string profiles = dir;  // the two profiles are inputs; nothing else may appear
   std::vector<Case> cases = {
       {"train --task NeedleReach --method bc --clean -3" + kProfile + out, "--clean must not be negative, got -3"},
@@ -125,7 +125,7 @@ TEST(BadInput, NegativeOrZeroCountsAreRefused) {
       {"train --task NeedleReach --method bc --clean 2 --seed 1 --profile " + dir + "/zero.toml" + out,
        dir + "/zero.toml:1: 'eval_episodes' must be an integer in [1, 10000], got 0"},
       {"train --task NeedleReach --method bc --clean 2 --seed 1 --profile " + dir + "/neg.toml" + out,
-       dir + "/neg.toml:2: 'bc_steps' must be an integer in [1, 100000000], got -5"},
+       dir + "/neg.toml:3: [method.bc] 'steps' must be an integer in [1, 100000000], got -5"},
   };
   for (const auto& c : cases) {
     const CommandResult r = run(c.args);

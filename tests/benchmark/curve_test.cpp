@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include "benchmark/cell.hpp"
+#include "baselines/sections.hpp"
 #include "core/profile.hpp"
+#include "dsp/dsp_section.hpp"
 
 namespace dspbench {
 namespace {
@@ -10,9 +12,11 @@ namespace {
 Profile tiny(int eval_every) {
   Profile p = load_profile("smoke");
   p.eval_episodes = 2;
-  p.dp_steps = p.bc_steps = 20;
-  p.dsp_stage1_steps = p.dsp_stage2_steps = 10;
-  p.filter_log_every = 5;
+  p.set_option(baselines::dp_section(), "steps", 20);
+  p.set_option(baselines::bc_section(), "steps", 20);
+  p.set_option(dsp::dsp_section(), "stage1_steps", 10);
+  p.set_option(dsp::dsp_section(), "stage2_steps", 10);
+  p.set_option(dsp::dsp_section(), "filter_log_every", 5);
   p.eval_every = eval_every;
   return p;
 }
@@ -67,7 +71,7 @@ TEST(Curves, AFlatCurveIsThreeCheckpointsWithinTheTolerancePastHalfTheSchedule) 
 
 TEST(Curves, AFlatCurveStopsTrainingAndTheRowSaysSo) {
   Profile p = tiny(5);
-  p.dp_steps = 60;
+  p.set_option(baselines::dp_section(), "steps", 60);
   p.curve_stop_flat = 1.0;  // any three checkpoints are "flat": stops at the first past half (30 steps)
   const CellRun run = run_cell(cell("dp"), p, 1);
   EXPECT_EQ(run.row.get("train_steps"), "35");

@@ -28,13 +28,21 @@ class MeanActionPolicy : public Policy {
   Eigen::RowVectorXf mean_;
 };
 
+// Its own profile section, [method.mean_action]: the mean is scaled by `shrink`.
+const MethodSection& mean_action_section() {
+  static const MethodSection section{"mean_action", {{"shrink", "mean_action_shrink", false, 1.0, 0, 1}}};
+  return section;
+}
+
 class MeanAction : public Method {
  public:
-  std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile&, const TrainOptions&,
-                                Rng&, TrainOutcome& outcome) override {
+  std::unique_ptr<Policy> train(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
+                                const TrainOptions&, Rng&, TrainOutcome& outcome) override {
     const Dataset all = clean.concatenated(perturbed);
+    const double shrink = profile.option(mean_action_section(), "shrink");
     outcome.options.emplace_back("mean_action.rows", std::to_string(all.actions.rows()));
-    return std::make_unique<MeanActionPolicy>(all.actions.colwise().mean());
+    outcome.options.emplace_back("mean_action.shrink", std::to_string(shrink));
+    return std::make_unique<MeanActionPolicy>(static_cast<float>(shrink) * all.actions.colwise().mean());
   }
 };
 
@@ -45,7 +53,7 @@ double no_seconds(const Profile&, bool) { return 0; }
 // The one registry line.
 const MethodEntry& kMeanAction = method_registry().add(
     {"mean_action", "test only: the mean training action", &make_mean_action, &no_steps, "Mean action", "", false,
-     &no_seconds, 0});
+     &no_seconds, 0, &mean_action_section});
 
 const char* kGrid = R"(
 [[artefact]]
@@ -63,13 +71,18 @@ description = "a test's own profile"
 seeds = [1]
 eval_episodes = 2
 batch_size = 16
-bc_steps = 10
-dp_steps = 10
-dsp_stage1_steps = 10
-dsp_stage2_steps = 10
-filter_log_every = 5
 hidden_dim = 32
 emb_dim = 16
+[method.bc]
+steps = 10
+[method.dp]
+steps = 10
+[method.dsp]
+stage1_steps = 10
+stage2_steps = 10
+filter_log_every = 5
+[method.mean_action]
+shrink = 0.5
 )";
 
 TEST(RegisteredMethod, AppearsInResultsAndInAnArtefactTable) {
@@ -93,6 +106,9 @@ TEST(RegisteredMethod, AppearsInResultsAndInAnArtefactTable) {
   const std::string results = file_format::read_sealed(options.results_dir + "/results.csv", "results");
   EXPECT_NE(results.find("\nNeedleReach,mean_action,3,0,none,none,none,1,"), std::string::npos) << results;
   EXPECT_NE(results.find("mean_action.rows=150"), std::string::npos) << "NeedleReach: 3 episodes of 50 steps";
+  // Its profile section reached it, and its option is a results column like the built-in ones'.
+  EXPECT_NE(results.find("mean_action.shrink=0.500000"), std::string::npos) << results;
+  EXPECT_NE(results.find(",profile.mean_action_shrink,"), std::string::npos) << results.substr(0, 2000);
 
   int missing = 0;
   write_artefact(grid, "with_test_method", options.results_dir, profile, missing, /*compare_paper=*/false);

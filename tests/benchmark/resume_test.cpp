@@ -31,14 +31,17 @@ description = "mid-cell resume tests"
 seeds = [1]
 eval_episodes = 2
 batch_size = 16
-bc_steps = 12
-dp_steps = 12
-dsp_stage1_steps = 6
-dsp_stage2_steps = 6
-filter_log_every = 2
 hidden_dim = 32
 emb_dim = 16
 eval_every = 3
+[method.bc]
+steps = 12
+[method.dp]
+steps = 12
+[method.dsp]
+stage1_steps = 6
+stage2_steps = 6
+filter_log_every = 2
 )";
 const std::string kGrid = std::string(DSPBENCH_SOURCE_DIR) + "/tests/benchmark/grids/resume.toml";
 constexpr const char* kResumedMark = "resumed_from_step=";

@@ -53,7 +53,7 @@ TEST(DataDir, TheEnvironmentOverridesAndIsChecked) {
   {
     const DataDirVariable set(dir.string());
     EXPECT_EQ(data_directory(), dir.string());
-    EXPECT_EQ(load_profile("mine").seeds, std::vector<uint64_t>{5});
+    EXPECT_EQ(load_profile("mine", {}).seeds, std::vector<uint64_t>{5});
   }
   const std::string empty = (fs::temp_directory_path() / "dspbench_data_dir_empty").string();
   make_directories(empty);
@@ -61,7 +61,7 @@ TEST(DataDir, TheEnvironmentOverridesAndIsChecked) {
   EXPECT_NE(testing::error_text([] { data_directory(); })
                 .find("DSPBENCH_DATA_DIR='" + empty + "' is not a dspbench data directory (it has no profiles/ folder)"),
             std::string::npos);
-  EXPECT_NE(testing::error_text([] { load_profile("smoke"); }).find("DSPBENCH_DATA_DIR"), std::string::npos);
+  EXPECT_NE(testing::error_text([] { load_profile("smoke", {}); }).find("DSPBENCH_DATA_DIR"), std::string::npos);
 }
 
 }  // namespace

@@ -4,30 +4,35 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
+
 namespace dspbench {
 namespace {
 
+// Two sections as methods declare them (the real ones: tests/benchmark/profiles_test.cpp).
+std::string at_most_ten_rows(const std::map<std::string, double>& v) {
+  return v.at("steps") / v.at("log_every") <= 10 ? "" : "'steps' / 'log_every' over 10";
+}
+const MethodSection kFast{"fast",
+                          {{"steps", "fast_steps", true, 100, 1, 1000},
+                           {"log_every", "fast_log_every", true, 10, 1, 1000},
+                           {"lr", "fast_lr", false, 1e-3, 0, 1, MethodOption::Group::optimiser}},
+                          &at_most_ten_rows};
+const MethodSection kSlow{"slow", {{"steps", "slow_steps", true, 5, 1, 50}}};
+const MethodSections kSections = {&kFast, &kSlow};
+
+Profile parse(const std::string& text, const std::string& source) { return parse_profile(text, source, kSections); }
+
 std::string error_of(const std::string& text) {
   try {
-    parse_profile(text, "bad.toml");
+    parse(text, "bad.toml");
   } catch (const Error& e) {
     return e.what();
   }
   return "";
-}
-
-TEST(Profile, ShippedProfilesLoad) {
-  for (const std::string name : {"smoke", "quick", "nightly", "paper"}) {
-    const Profile p = load_profile(name);
-    EXPECT_EQ(p.name, name);
-    EXPECT_FALSE(p.seeds.empty());
-  }
-  const Profile paper = load_profile("paper");
-  EXPECT_EQ(paper.dsp_stage1_steps + paper.dsp_stage2_steps, 100000);
-  EXPECT_EQ(paper.batch_size, 256);
-  EXPECT_EQ(paper.seeds.size(), 5u);
-  EXPECT_EQ(paper.eval_episodes, 50);
-  EXPECT_EQ(paper.eval_every, 10000);  // where a killed cell resumes from
 }
 
 TEST(Profile, UnknownKeyNamesFileAndLine) {
@@ -55,10 +60,11 @@ TEST(Profile, AWrongTypeNamesTheFileKeyAndLine) {
   EXPECT_EQ(error_of("description = [\"a\"]\n"), "bad.toml:1: 'description' must be a string, got an array");
   EXPECT_EQ(error_of("eval_episodes = true\n"), "bad.toml:1: 'eval_episodes' must be an integer, got a boolean");
   EXPECT_EQ(error_of("eval_episodes = \"4\"\n"), "bad.toml:1: 'eval_episodes' must be an integer, got a string");
-  EXPECT_EQ(error_of("bc_lr = \"fast\"\n"), "bad.toml:1: 'bc_lr' must be a number, got a string");
-  // An integer is a number: bc_lr = 0 is 0.0.
-  EXPECT_EQ(error_of("bc_lr = 0\n"), "");
-  EXPECT_EQ(error_of("\n\nbc_lr = inf\n"), "bad.toml:3: 'bc_lr' must be in [0, 1], got inf");
+  EXPECT_EQ(error_of("[method.fast]\nlr = \"fast\"\n"), "bad.toml:2: [method.fast] 'lr' must be a number, got a string");
+  // An integer is a number: lr = 0 is 0.0.
+  EXPECT_EQ(error_of("[method.fast]\nlr = 0\n"), "");
+  EXPECT_EQ(error_of("\n[method.fast]\nlr = inf\n"), "bad.toml:3: [method.fast] 'lr' must be in [0, 1], got inf");
+  EXPECT_EQ(error_of("[method.fast]\nsteps = 2.5\n"), "bad.toml:2: [method.fast] 'steps' must be an integer, got a float");
   EXPECT_EQ(error_of("perturb_share = nan\n"), "bad.toml:1: 'perturb_share' must be in [0, 1], got nan");
   EXPECT_EQ(error_of("ema_rate = 1\n"), "bad.toml:1: 'ema_rate' must be below 1, got 1");
 }
@@ -66,7 +72,7 @@ TEST(Profile, AWrongTypeNamesTheFileKeyAndLine) {
 TEST(Profile, RepeatedSeedsAreRefused) {
   EXPECT_EQ(error_of("seeds = [1, 1]\n"), "bad.toml:1: seed 1 is listed twice in 'seeds'");
   EXPECT_EQ(error_of("seeds = [\n  3,\n  4,\n  3,\n]\n"), "bad.toml:4: seed 3 is listed twice in 'seeds'");
-  EXPECT_EQ(parse_profile("seeds = [0, 9223372036854775807]\n", "ok.toml").seeds.back(), 9223372036854775807u);
+  EXPECT_EQ(parse("seeds = [0, 9223372036854775807]\n", "ok.toml").seeds.back(), 9223372036854775807u);
 }
 
 // Sizes that allocate up front are bounded, so a typo is an error here and not std::bad_alloc later.
@@ -75,27 +81,11 @@ TEST(Profile, AbsurdSizesAreRefusedWithTheirBound) {
   EXPECT_EQ(error_of("batch_size = 2147483647\n"), "bad.toml:1: 'batch_size' must be an integer in [1, 16384], got 2147483647");
   EXPECT_EQ(error_of("emb_dim = 4096\n"), "bad.toml:1: 'emb_dim' must be an integer in [1, 2048], got 4096");
   EXPECT_EQ(error_of("eval_episodes = 1000000\n"), "bad.toml:1: 'eval_episodes' must be an integer in [1, 10000], got 1000000");
-  EXPECT_EQ(error_of("dp_steps = 2147483647\n"), "bad.toml:1: 'dp_steps' must be an integer in [1, 100000000], got 2147483647");
-  EXPECT_EQ(error_of("dsp_stage2_steps = 100000000\nfilter_log_every = 1\n"),
-            "bad.toml: 'dsp_stage2_steps' / 'filter_log_every' = 100000000 filter-log rows; at most 1000000");
-  const Profile p = parse_profile("hidden_dim = 2048\nbatch_size = 16384\neval_episodes = 10000\n", "ok.toml");
+  EXPECT_EQ(error_of("[method.slow]\nsteps = 2147483647\n"),
+            "bad.toml:2: [method.slow] 'steps' must be an integer in [1, 50], got 2147483647");
+  const Profile p = parse("hidden_dim = 2048\nbatch_size = 16384\neval_episodes = 10000\n", "ok.toml");
   EXPECT_EQ(p.hidden_dim, 2048);
   EXPECT_EQ(p.batch_size, 16384);
-}
-
-TEST(Profile, UnknownProfileSuggestsNearest) {
-  try {
-    load_profile("quik");
-    FAIL() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown profile 'quik'; did you mean 'quick'?"), std::string::npos) << e.what();
-  }
-}
-
-TEST(Profile, DescribeIsStable) {
-  const Profile p = load_profile("quick");
-  EXPECT_EQ(canonical_text(p.describe()), canonical_text(load_profile("quick").describe()));
-  EXPECT_EQ(p.describe().front().second, "quick");
 }
 
 }  // namespace
@@ -105,10 +95,10 @@ namespace dspbench {
 namespace {
 
 TEST(Profile, CurveAndNormaliserKeys) {
-  const Profile p = parse_profile("eval_every = 0\ninput_range_floor = 0\ninput_clip = 0\n", "ok.toml");
+  const Profile p = parse("eval_every = 0\ninput_range_floor = 0\ninput_clip = 0\n", "ok.toml");
   EXPECT_EQ(p.eval_every, 0);
   EXPECT_EQ(p.normalization().input_range_floor, 0.0);
-  const Profile d = parse_profile("", "default.toml");
+  const Profile d = parse("", "default.toml");
   EXPECT_EQ(d.input_range_floor, 0.01);
   EXPECT_EQ(d.input_clip, 1.5);
   EXPECT_EQ(error_of("input_clip = 0.5\n"),
@@ -117,6 +107,48 @@ TEST(Profile, CurveAndNormaliserKeys) {
   EXPECT_EQ(error_of("name = \"x\"\ncurve_stop_flat = 0.05\n"),
             "bad.toml:2: 'curve_stop_flat' needs 'eval_every' (the checkpoints it reads)");
   EXPECT_EQ(error_of("input_range_floor = -0.1\n"), "bad.toml:1: 'input_range_floor' must be in [0, 1000], got -0.1");
+}
+
+// [method.<name>] sections: read against the sections methods declare, every name checked.
+TEST(ProfileMethodSections, ValuesAndFallbacks) {
+  const Profile p = parse("[method.fast]\nsteps = 40\n", "ok.toml");
+  EXPECT_EQ(p.integer_option(kFast, "steps"), 40);
+  EXPECT_EQ(p.integer_option(kFast, "log_every"), 10);  // not set: the option's fallback
+  EXPECT_EQ(p.integer_option(kSlow, "steps"), 5);       // a section the profile leaves out
+  EXPECT_DOUBLE_EQ(p.option(kFast, "lr"), 1e-3);
+  Profile q = p;
+  q.set_option(kSlow, "steps", 7);
+  EXPECT_EQ(q.integer_option(kSlow, "steps"), 7);
+}
+
+TEST(ProfileMethodSections, UnknownSectionsAndKeysAreNamed) {
+  EXPECT_EQ(error_of("name = \"x\"\n[method.fats]\nsteps = 3\n"),
+            "bad.toml:2: [method.fats]: unknown method section 'fats'; did you mean 'fast'? (known: fast, slow)");
+  EXPECT_EQ(error_of("[method.slow]\nsteps = 3\nstpes = 4\n"),
+            "bad.toml:3: unknown key 'stpes' in [method.slow] (known: steps)");
+  EXPECT_EQ(error_of("method = 3\n"), "bad.toml:1: 'method' must hold tables such as [method.dsp], got an integer");
+  EXPECT_EQ(error_of("[method]\nfast = 3\n"), "bad.toml:2: 'method.fast' must be a table, got an integer");
+  // A key that is an option's results column is a profile from before the sections: say where it went.
+  EXPECT_EQ(error_of("seeds = [1]\nslow_steps = 4\n"), "bad.toml:2: 'slow_steps' is now 'steps' in [method.slow]");
+  EXPECT_EQ(error_of("[method.fast]\nsteps = 1000\nlog_every = 1\n"), "bad.toml:1: [method.fast] 'steps' / 'log_every' over 10");
+  // The same method-section names under other readers' sections fail where they are.
+  EXPECT_THROW(parse_profile("[method.fast]\n", "x.toml", {}), Error);
+}
+
+// Options sit at their results columns: schedule ones after batch_size, optimiser ones after ema_rate.
+TEST(ProfileMethodSections, DescribeGivesEveryOptionItsColumn) {
+  const Profile p = parse("[method.slow]\nsteps = 9\n", "ok.toml");
+  std::vector<std::string> keys;
+  for (const auto& kv : p.describe(kSections)) keys.push_back(kv.first);
+  const std::vector<std::string> head(keys.begin(), keys.begin() + 7);
+  EXPECT_EQ(head, (std::vector<std::string>{"profile", "profile.seeds", "profile.eval_episodes", "profile.batch_size",
+                                            "profile.fast_steps", "profile.fast_log_every", "profile.slow_steps"}));
+  const auto lr = std::find(keys.begin(), keys.end(), "profile.fast_lr");
+  ASSERT_NE(lr, keys.end());
+  EXPECT_EQ(*(lr - 1), "profile.ema_rate");
+  for (const auto& kv : p.describe(kSections))
+    if (kv.first == "profile.slow_steps") EXPECT_EQ(kv.second, "9");
+  EXPECT_EQ(p.describe({}).size(), keys.size() - 4);
 }
 
 }  // namespace

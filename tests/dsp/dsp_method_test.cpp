@@ -3,6 +3,7 @@
 #include "core/method.hpp"
 #include "core/profile.hpp"
 #include "core/rng.hpp"
+#include "dsp/dsp_section.hpp"
 
 namespace dspbench {
 std::unique_ptr<Method> make_dsp_method();  // dsp/dsp_method.cpp (registered in benchmark/methods.cpp)
@@ -28,8 +29,8 @@ Dataset constant_actions(int rows, float action, bool from_perturbed, Rng& rng) 
 // the stage-1 policy is the result, not a failed cell.
 TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   Profile profile = load_profile("smoke");
-  profile.dsp_stage1_steps = 400;  // enough for stage 1 to predict the constant clean action closely
-  profile.dsp_stage2_steps = 30;
+  profile.set_option(dsp::dsp_section(), "stage1_steps", 400);  // enough for stage 1 to predict the constant clean action closely
+  profile.set_option(dsp::dsp_section(), "stage2_steps", 30);
   Rng data_rng(11);
   const Dataset clean = constant_actions(96, 0.0f, false, data_rng);
   Dataset perturbed = constant_actions(32, 0.0f, true, data_rng);
@@ -43,7 +44,7 @@ TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
   auto policy = make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
   ASSERT_NE(policy, nullptr);
   EXPECT_FALSE(outcome.diverged);
-  EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps);  // no stage-2 step
+  EXPECT_EQ(outcome.steps, profile.integer_option(dsp::dsp_section(), "stage1_steps"));  // no stage-2 step
   EXPECT_DOUBLE_EQ(outcome.final_filter.kept_fraction, 0.0);
   EXPECT_LT(outcome.final_filter.threshold, 0.0);
   EXPECT_EQ(outcome.stage2.kept, 0);  // the row's stage2_kept_fraction is 0: the table marks it
@@ -59,9 +60,9 @@ TEST(DspMethod, AnOfflineFilterThatKeepsNothingSkipsStage2) {
 
 Profile short_profile() {
   Profile profile = load_profile("smoke");
-  profile.dsp_stage1_steps = 60;
-  profile.dsp_stage2_steps = 20;
-  profile.filter_log_every = 10;
+  profile.set_option(dsp::dsp_section(), "stage1_steps", 60);
+  profile.set_option(dsp::dsp_section(), "stage2_steps", 20);
+  profile.set_option(dsp::dsp_section(), "filter_log_every", 10);
   return profile;
 }
 
@@ -85,10 +86,10 @@ TEST(DspMethod, OnlineDropsOnlySamplesOfThePerturbedSet) {
   make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
   ASSERT_FALSE(outcome.diverged);
   const Stage2Summary& s = outcome.stage2;
-  EXPECT_EQ(s.samples, long(profile.dsp_stage2_steps) * profile.batch_size);
+  EXPECT_EQ(s.samples, long(profile.integer_option(dsp::dsp_section(), "stage2_steps")) * profile.batch_size);
   EXPECT_EQ(s.samples - s.perturbed_set, s.kept - s.perturbed_set_kept) << "a sample of D was dropped";
   EXPECT_LT(s.perturbed_set_kept, s.perturbed_set) << "the filter dropped nothing of D̃";
-  EXPECT_EQ(s.threshold_count, profile.dsp_stage2_steps);
+  EXPECT_EQ(s.threshold_count, profile.integer_option(dsp::dsp_section(), "stage2_steps"));
   ASSERT_EQ(outcome.filter_log.size(), 2u);
   for (const auto& w : outcome.filter_log) {
     EXPECT_EQ(w.clean_set_scored, 0);
@@ -121,7 +122,7 @@ TEST(DspMethod, ACleanOnlyCellFiltersNothing) {
     Rng rng(4);
     TrainOutcome outcome;
     make_dsp_method()->train(clean, Dataset{}, profile, options, rng, outcome);
-    EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps + profile.dsp_stage2_steps) << mode;
+    EXPECT_EQ(outcome.steps, profile.integer_option(dsp::dsp_section(), "stage1_steps") + profile.integer_option(dsp::dsp_section(), "stage2_steps")) << mode;
     EXPECT_TRUE(outcome.filter_log.empty()) << mode;
     EXPECT_EQ(outcome.stage2.kept, outcome.stage2.samples) << mode;
     EXPECT_EQ(outcome.stage2.perturbed_set, 0) << mode;
@@ -147,7 +148,7 @@ TEST(DspMethod, OfflineScoresOnlyThePerturbedSet) {
   const FilterMetrics& pass = outcome.filter_log[0];
   EXPECT_EQ(pass.seen, 40);
   EXPECT_EQ(pass.clean_set_scored, 0);
-  EXPECT_EQ(outcome.steps, profile.dsp_stage1_steps + profile.dsp_stage2_steps);
+  EXPECT_EQ(outcome.steps, profile.integer_option(dsp::dsp_section(), "stage1_steps") + profile.integer_option(dsp::dsp_section(), "stage2_steps"));
   EXPECT_EQ(outcome.stage2.samples, 120);
   EXPECT_EQ(outcome.stage2.kept - outcome.stage2.perturbed_set_kept, 80);  // all of D
   EXPECT_TRUE(has_option(outcome, "dsp.gamma_over", "D~, scored once"));
@@ -157,8 +158,8 @@ TEST(DspMethod, OfflineScoresOnlyThePerturbedSet) {
 // D̃'s unlabelled ones are all kept, and with no labels nothing is dropped.
 TEST(DspMethod, TheOracleFilterDropsExactlyTheLabelledSamplesOfThePerturbedSet) {
   Profile profile = load_profile("smoke");
-  profile.dsp_stage1_steps = 5;
-  profile.dsp_stage2_steps = 20;
+  profile.set_option(dsp::dsp_section(), "stage1_steps", 5);
+  profile.set_option(dsp::dsp_section(), "stage2_steps", 20);
   Rng data_rng(5);
   const Dataset clean = constant_actions(64, 0.0f, false, data_rng);
   Dataset perturbed = constant_actions(64, 0.5f, true, data_rng);
