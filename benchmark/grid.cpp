@@ -4,7 +4,6 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -14,6 +13,7 @@
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/text.hpp"
 #include "core/toml_check.hpp"
 #include "data/action_noise.hpp"
 #include "dsp/thresholds/thresholds.hpp"
@@ -34,16 +34,8 @@ void demand_known(const std::vector<std::string>& names, const std::vector<std::
                at << ": " << unknown_name_message(what, name, known));
 }
 
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
-std::string capitalised(std::string s) {
-  if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
-  return s;
-}
+using text::capitalised;
+using text::replace_all;
 
 std::string default_label(const CellConfig& c) { return find_method(c.method).label_for(c.perturbed); }
 

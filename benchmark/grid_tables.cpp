@@ -5,17 +5,14 @@
 
 #include "core/error.hpp"
 #include "core/method.hpp"
+#include "core/text.hpp"
 #include "core/toml_check.hpp"
 
 namespace dspbench {
 
 namespace {
 
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
+using text::replace_all;
 
 void demand_keys(const toml::table& table, const std::set<std::string>& known, const char* what, const std::string& source) {
   for (const auto& entry : table) {
