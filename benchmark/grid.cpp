@@ -1,4 +1,6 @@
 #include "benchmark/grid.hpp"
+#include "benchmark/grid_claims.hpp"
+#include "benchmark/grid_figures.hpp"
 #include "benchmark/grid_tables.hpp"
 
 #include <toml++/toml.h>
@@ -139,8 +141,10 @@ Grid parse_grid(const std::string& text, const std::string& source) {
     DSP_FAIL(source << ":" << e.source().begin.line << ": " << e.description());
   }
   for (const auto& [key, node] : root)
-    DSP_DEMAND(key.str() == "sets" || key.str() == "artefact" || key.str() == "category",
-               toml_line(source, node) << ": unknown grid key '" << key.str() << "' (known: sets, category, artefact)");
+    DSP_DEMAND(key.str() == "sets" || key.str() == "artefact" || key.str() == "category" || key.str() == "figure" ||
+                   key.str() == "claim",
+               toml_line(source, node) << ": unknown grid key '" << key.str()
+                                       << "' (known: sets, category, artefact, figure, claim)");
   std::map<std::string, std::vector<std::string>> sets;
   if (const toml::node* node = root.get("sets")) {
     const auto* table = node->as_table();
@@ -153,6 +157,8 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   Grid grid;
   grid.source = source;
   grid.categories = parse_categories(root, source, sets, paper_tasks());
+  grid.figures = parse_figures(root, source, sets, paper_tasks());
+  grid.claims = parse_claims(root, source, sets, paper_tasks());
   for (const auto& node : *artefacts) {
     const auto* a = node.as_table();
     DSP_DEMAND(a, toml_line(source, node) << ": each [[artefact]] must be a table");

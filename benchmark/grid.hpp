@@ -59,6 +59,8 @@ struct Grid {
   std::string source;             // file the grid came from
   std::vector<report::TaskCategory> categories;  // [[category]], in order
   std::vector<Artefact> artefacts;
+  std::vector<report::FigureSpec> figures;  // [[figure]], in order
+  std::vector<report::ClaimSpec> claims;    // [[claim]], in order
   const Artefact& artefact(const std::string& name) const;  // throws naming the known ones
 };
 

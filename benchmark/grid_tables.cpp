@@ -3,50 +3,19 @@
 #include <algorithm>
 #include <set>
 
+#include "benchmark/grid_keys.hpp"
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/text.hpp"
-#include "core/toml_check.hpp"
 
 namespace dspbench {
 
 namespace {
 
 using text::replace_all;
-
-void demand_keys(const toml::table& table, const std::set<std::string>& known, const char* what, const std::string& source) {
-  for (const auto& entry : table) {
-    // Named copies: clang 14 cannot capture structured bindings in DSP_FAIL's lambda.
-    const std::string name(entry.first.str());
-    if (known.count(name)) continue;
-    const std::string at = toml_line(source, entry.second);
-    std::string list;
-    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-    DSP_FAIL(at << ": unknown " << what << " key '" << name << "' (known: " << list << ")");
-  }
-}
-
-// A `tasks` value: the name of a set of the grid, or a list of tasks; each must be known.
-std::vector<std::string> tasks_of(const toml::table& table, const char* key, const std::string& source,
-                                  const std::map<std::string, std::vector<std::string>>& sets,
-                                  const std::vector<std::string>& known_tasks) {
-  std::vector<std::string> tasks = toml_strings(table, key, source, {});
-  if (tasks.size() == 1 && sets.count(tasks[0])) tasks = sets.at(tasks[0]);
-  for (const auto& t : tasks)
-    DSP_DEMAND(std::find(known_tasks.begin(), known_tasks.end(), t) != known_tasks.end(),
-               toml_line(source, *table.get(key)) << ": " << unknown_name_message("task", t, known_tasks));
-  return tasks;
-}
-
-// Each element of an array of tables under `key` (absent: none).
-template <class Each>
-void for_each_table(const toml::table& table, const char* key, const std::string& source, Each each) {
-  const toml::node* node = table.get(key);
-  if (!node) return;
-  const auto* array = node->as_array();
-  DSP_DEMAND(array && array->is_array_of_tables(), toml_line(source, *node) << ": '" << key << "' must be an array of tables ([[...]])");
-  for (const auto& item : *array) each(*item.as_table());
-}
+using grid_keys::demand_keys;
+using grid_keys::for_each_table;
+using grid_keys::tasks_of;
 
 // The table cell of one declared cell (the grid's trajectory setting keeps its per-task types,
 // so a trajectory column is one setting whatever type each task runs).
@@ -245,6 +214,8 @@ report::TableSpec table_spec(const Artefact& artefact, const std::vector<report:
 report::ReportLayout report_layout(const Grid& grid) {
   report::ReportLayout out;
   out.categories = grid.categories;
+  out.figures = grid.figures;
+  out.claims = grid.claims;
   for (const auto& a : grid.artefacts)
     if (a.table) out.tables.push_back(table_spec(a, grid.categories));
   return out;

@@ -30,8 +30,8 @@ TableLayout parse_table_layout(const toml::node& node, const std::string& source
 // tasks), then the other aggregates. Errors name the artefact when two cells claim one place.
 report::TableSpec table_spec(const Artefact& artefact, const std::vector<report::TaskCategory>& categories);
 
-// Every table the grid declares, with its categories: what `dspbench page`, `report` and
-// `compare` render and read.
+// Every table, figure and claim the grid declares, with its categories: what `dspbench page`,
+// `report` and `compare` render and read.
 report::ReportLayout report_layout(const Grid& grid);
 
 }  // namespace dspbench

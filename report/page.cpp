@@ -6,11 +6,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
-#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -20,66 +17,14 @@
 #include "core/file_format.hpp"
 #include "core/number_text.hpp"
 #include "core/process.hpp"
-#include "core/rng.hpp"
 #include "report/curves.hpp"
-#include "report/profiles.hpp"
-#include "report/stats.hpp"
+#include "report/figures.hpp"
 
 namespace dspbench::report {
 
 namespace {
-using BySeed = std::map<uint64_t, double>;
-
 std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
-bool trajectory_noise(const std::string& n) { return n.rfind("type", 0) == 0; }
-
-// Scores of the rows passing `pick`, grouped by stratum (any string) then seed.
-template <class Pick, class Stratum>
-std::map<std::string, BySeed> collect(const std::vector<ResultRecord>& results, Pick pick, Stratum stratum) {
-  std::map<std::string, BySeed> out;
-  for (const auto& r : results)
-    if (pick(r)) out[stratum(r)][r.seed] = r.success_rate;
-  return out;
-}
-
-const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
-}  // namespace
-
-namespace {
-// ---- Figures ------------------------------------------------------------------------------
-
-struct Figure {
-  std::string name, title, caption;
-};
-
 bool have_program(const std::string& program) { return !find_program(program).empty(); }
-
-// Writes name.gp (and its data, already written) and runs gnuplot for PNG and PDF.
-bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
-                 std::vector<std::string>& files, std::vector<std::string>& notes) {
-  std::string script = "set encoding utf8\n";
-  script += "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset output '" + name + ".png'\n" + body;
-  script += "set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'\nset output '" + name + ".pdf'\nreplot\nunset output\n";
-  file_format::write_sealed(dir + "/" + name + ".gp", "report", script);
-  // No shell: the results directory's name may hold any character.
-  if (run_program({gnuplot, name + ".gp"}, dir, name + ".log") != 0 || !file_exists(dir + "/" + name + ".png")) {
-    notes.push_back("gnuplot failed on " + dir + "/" + name + ".gp (see " + name + ".log)");
-    return false;
-  }
-  files.push_back(dir + "/" + name + ".png");
-  files.push_back(dir + "/" + name + ".pdf");
-  return true;
-}
-
-std::string gp_quote(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\'') out += "''";
-    else if (c == '_') out += "\\\\_";
-    else out += c;
-  }
-  return out;
-}
 }  // namespace
 
 ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
@@ -134,226 +79,22 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   }
 
   // ---- figures
-  std::vector<Figure> figures;
+  std::vector<DrawnFigure> figures;
   std::vector<std::string> figure_gaps;
   const bool gnuplot = have_program(options.gnuplot);
   if (!gnuplot) {
     rep.notes.push_back("gnuplot not found" + (options.gnuplot.empty() ? std::string() : " ('" + options.gnuplot + "')") +
                         ": figures skipped (apt-get install gnuplot-nox)");
   } else {
-    const Rng root(options.seed);
-    // (1) filter recall and accuracy along stage 2 at (25,25), online, the text's threshold;
-    //     one block per noise, averaged over seeds at each logged step.
-    for (const std::string task : {"NeedlePick", "GauzeRetrieve", "BiPegTransfer", "NeedleReach"}) {
-      std::ostringstream dat;
-      std::string plot;
-      int blocks = 0, total_runs = 0;
-      for (const auto& [noise, noise_label] : {std::pair{"gaussian", "Gaussian"}, {"type1", "Type 1"}}) {
-        const std::string thr = trajectory_noise(noise) ? "strict" : "mean";
-        std::map<double, std::pair<std::vector<double>, std::vector<double>>> by_step;
-        int runs = 0;
-        for (const auto& r : results) {
-          if (r.task != task || r.method != "dsp" || r.mode != "online" || r.threshold != thr || r.noise != noise ||
-              r.clean != 25 || r.perturbed != 25)
-            continue;
-          const auto it = logs.find(r.config_hash);
-          if (it == logs.end()) continue;
-          ++runs;
-          for (const auto& p : it->second) {
-            if (std::isfinite(p.recall)) by_step[p.step].first.push_back(p.recall);
-            if (std::isfinite(p.accuracy)) by_step[p.step].second.push_back(p.accuracy);
-          }
-        }
-        if (!runs) continue;
-        total_runs += runs;
-        auto avg = [](const std::vector<double>& v) {
-          double sum = 0;
-          for (double x : v) sum += x;
-          return v.empty() ? NAN : sum / v.size();
-        };
-        dat << "# " << noise << " (threshold " << thr << "): step recall accuracy, means over " << runs << " runs\n";
-        for (const auto& [step, v] : by_step) {
-          const double a = avg(v.first), b = avg(v.second);
-          dat << step << " " << (std::isfinite(a) ? fmt(a, 4) : "NaN") << " " << (std::isfinite(b) ? fmt(b, 4) : "NaN") << "\n";
-        }
-        dat << "\n\n";
-        const std::string idx = std::to_string(blocks), lc = std::to_string(blocks + 1);
-        plot += std::string(plot.empty() ? "plot " : ", ") + "'filter_" + task + ".dat' index " + idx +
-                " using 1:2 with linespoints lw 2 lc " + lc + " dt 1 title 'recall, " + noise_label + " (" + std::to_string(runs) +
-                " runs)', '' index " + idx + " using 1:3 with linespoints lw 2 lc " + lc + " dt 2 title 'accuracy, " + noise_label + "'";
-        ++blocks;
-      }
-      if (!blocks) {
-        figure_gaps.push_back("filter_" + task + ": no online DSP runs at (25,25) with a filter log on " + task);
-        continue;
-      }
-      const std::string name = "filter_" + task;
-      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
-      const std::string body = "set title '" + gp_quote(task) + ": filter recall and accuracy along stage 2, (25,25), online'\n"
-                               "set xlabel 'stage-2 step'\nset ylabel 'fraction'\nset yrange [0:1.05]\nset key bottom right\n"
-                               "set grid\nset datafile missing 'NaN'\n" + plot + "\n";
-      if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
-        figures.push_back({name, task + ": filter recall and accuracy",
-                           "Mean over " + std::to_string(total_runs) + " online DSP runs at (25,25) (threshold μ̂ for Gaussian, "
-                           "μ̂−σ̂ for Type 1) of the filter's recall (solid) and accuracy (dashed) at each logged stage-2 step, "
-                           "from cells/*.filter.csv."});
-    }
-    // (1b) success along training per task: the seeds' mean, bars from the lowest to the highest seed.
-    std::set<std::string> curve_tasks;
-    for (const auto& c : curves) curve_tasks.insert(c.task);
-    for (const auto& task : curve_tasks) {
-      const std::string name = "curves_" + task;
-      const CurveFigureText text = curve_figure_text(curves, task, name + ".dat");
-      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", text.data);
-      const std::string body = "set title '" + gp_quote(task) + ": success along training'\nset xlabel 'training step'\n"
-                               "set ylabel 'success rate'\nset yrange [0:1.05]\nset key outside right\nset grid\n" + text.plot + "\n";
-      if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
-        figures.push_back({name, task + ": success along training",
-                           "Success rate of the policy at each checkpoint (the EMA weights for the diffusion methods, the same "
-                           "evaluation scenes as the final row): mean over seeds, bars from the lowest to the highest seed, "
-                           "from cells/*.curve.csv. '(not flat)': the last three checkpoints' means span more than " +
-                               fmt(kFlatTolerance, 1) + "."});
-    }
-    // (2) six thresholds on NeedlePick and BiPegTransfer, Gaussian and trajectory noise, (25,25).
-    // strict_var is the second reading of "strict" (μ̂ − σ̂²). The last columns are the mean stage-2
-    // kept fractions (all samples; D̃'s), so a bar that is the stage-1 policy in disguise shows it.
-    const std::vector<std::string> thresholds = {"mean", "strict", "strict_var", "loose", "otsu", "gmm", "kmeans"};
-    for (const std::string task : {"NeedlePick", "BiPegTransfer", "NeedleReach"}) {
-      std::ostringstream dat;
-      dat << "# threshold gaussian_iqm lo hi type1_iqm lo hi gaussian_kept gaussian_dtilde_kept type1_kept type1_dtilde_kept\n";
-      int found = 0;
-      std::map<std::string, int> found_per_noise;
-      for (size_t i = 0; i < thresholds.size(); ++i) {
-        dat << i << " " << thresholds[i];
-        std::string kept_columns;
-        for (const std::string noise : {"gaussian", "type1"}) {
-          std::vector<double> v;
-          double kept = 0, dtilde_kept = 0;
-          int n_kept = 0, n_dtilde = 0;
-          for (const auto& r : results)
-            if (r.task == task && r.method == "dsp" && r.noise == noise && r.threshold == thresholds[i] && r.mode == "online" &&
-                r.clean == 25 && r.perturbed == 25 && !r.filter_clean) {
-              v.push_back(r.success_rate);
-              if (std::isfinite(r.stage2_kept_fraction)) kept += r.stage2_kept_fraction, ++n_kept;
-              if (std::isfinite(r.stage2_perturbed_kept_fraction)) dtilde_kept += r.stage2_perturbed_kept_fraction, ++n_dtilde;
-            }
-          kept_columns += " " + (n_kept ? fmt(kept / n_kept, 4) : std::string("NaN")) + " " +
-                          (n_dtilde ? fmt(dtilde_kept / n_dtilde, 4) : std::string("NaN"));
-          if (v.empty()) {
-            dat << " NaN NaN NaN";
-            continue;
-          }
-          ++found;
-          ++found_per_noise[noise];
-          Rng rng = root.child("thresholds/" + task + "/" + noise + "/" + thresholds[i]);
-          const auto e = bootstrap_ci(ScoreMatrix::from_task_columns({v}), kIqm, rng, options.reps);
-          dat << " " << e.point << " " << e.low << " " << e.high;
-        }
-        dat << kept_columns << "\n";
-      }
-      if (!found) {
-        figure_gaps.push_back("thresholds_" + task + ": no DSP runs at (25,25) with the thresholds on " + task);
-        continue;
-      }
-      const std::string name = "thresholds_" + task;
-      file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
-      const std::string body = "set title '" + task + ": thresholds (strict_var = mu - sigma^2), (25,25), online'\nset ylabel 'success rate (IQM, 95% CI)'\n"
-                               "set yrange [0:1.05]\nset style data histogram\nset style histogram errorbars gap 2 lw 1\n"
-                               "set style fill solid 0.6 border -1\nset key top right\nset grid ytics\n"
-                               "set datafile missing 'NaN'\nplot " +
-                               (found_per_noise["gaussian"] ? "'" + name + ".dat' using 3:4:5:xtic(2) title 'Gaussian'" : std::string()) +
-                               (found_per_noise["gaussian"] && found_per_noise["type1"] ? ", " : "") +
-                               (found_per_noise["type1"] ? "'" + name + ".dat' using 6:7:8" +
-                                                               (found_per_noise["gaussian"] ? "" : ":xtic(2)") + " title 'trajectory (Type 1)'"
-                                                         : std::string()) + "\n";
-      if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
-        figures.push_back({name, task + ": thresholds",
-                           "DSP success rate (IQM over seeds, stratified-bootstrap 95% CI) for the paper's six thresholds and "
-                           "strict_var (μ̂ − σ̂², the second reading of strict) under Gaussian and Type 1 noise; missing bars have "
-                           "no runs. The .dat file's last columns give each bar's mean stage-2 kept fraction (all samples, and "
-                           "D̃'s samples)."});
-    }
-    // (3) success against the number of clean episodes (no perturbed data), pooled over tasks.
-    {
-      std::ostringstream dat;
-      dat << "# clean bc_iqm lo hi dsp_iqm lo hi\n";
-      int found = 0;
-      for (int n : {10, 25, 50, 75, 100}) {
-        dat << n;
-        for (const std::string method : {"bc", "dsp"}) {
-          auto groups = collect(
-              results,
-              [&](const ResultRecord& r) {
-                return r.method == method && r.clean == n && r.perturbed == 0 && (method != "dsp" || (r.threshold == "mean" && r.mode == "online"));
-              },
-              [](const ResultRecord& r) { return r.task; });
-          std::vector<std::string> strata;
-          for (const auto& [k, v] : groups) strata.push_back(k);
-          const ScoreMatrix m = matrix_over(groups, strata);
-          if (m.empty()) {
-            dat << " NaN NaN NaN";
-            continue;
-          }
-          ++found;
-          Rng rng = root.child("demo_counts/" + method + "/" + std::to_string(n));
-          const auto e = bootstrap_ci(m, kIqm, rng, options.reps);
-          dat << " " << e.point << " " << e.low << " " << e.high;
-        }
-        dat << "\n";
-      }
-      if (!found) {
-        figure_gaps.push_back("demo_counts: no BC or DSP runs on clean data only");
-      } else {
-        file_format::write_sealed(fig_dir + "/demo_counts.dat", "report", dat.str());
-        const std::string body = "set title 'Success against the number of clean episodes'\nset xlabel 'clean episodes'\n"
-                                 "set ylabel 'success rate (IQM over runs x tasks, 95% CI)'\nset yrange [0:1.05]\nset xrange [0:110]\n"
-                                 "set key bottom right\nset grid\nset datafile missing 'NaN'\n"
-                                 "plot 'demo_counts.dat' using 1:2:3:4 with yerrorlines lw 2 title 'BC', '' using 1:5:6:7 with yerrorlines lw 2 title 'DSP'\n";
-        if (run_gnuplot(options.gnuplot, fig_dir, "demo_counts", body, rep.files, rep.notes))
-          figures.push_back({"demo_counts", "Success against clean episodes",
-                             "BC and DSP trained on clean demonstrations only; IQM over runs × tasks with stratified-bootstrap 95% CIs."});
-      }
-    }
-    // (4) performance profiles, one per paper table, every method over the same strata.
-    {
-      std::vector<double> taus;
-      for (int i = 0; i <= 20; ++i) taus.push_back(i / 20.0);
-      for (const auto& a : artefact_profiles(layout.paper_tables(), results, taus, options.seed)) {
-        const std::string name = "profiles_" + a.artefact;
-        if (!a.gap.empty()) {
-          figure_gaps.push_back(name + ": " + a.gap);
-          continue;
-        }
-        std::ostringstream dat;
-        std::string plot;
-        for (size_t b = 0; b < a.series.size(); ++b) {
-          const auto& s = a.series[b];
-          dat << "# " << s.label << " (" << s.runs << " runs x " << a.strata.size() << " strata)\n";
-          for (const auto& p : s.points) dat << p.tau << " " << p.fraction.point << " " << p.fraction.low << " " << p.fraction.high << "\n";
-          dat << "\n\n";
-          const std::string idx = std::to_string(b), lc = std::to_string(b + 1);
-          plot += std::string(plot.empty() ? "plot " : ", ") + "'" + name + ".dat' index " + idx +
-                  " using 1:3:4 with filledcurves fs transparent solid 0.2 notitle lc " + lc + ", '' index " + idx +
-                  " using 1:2 with lines lw 2 lc " + lc + " title '" + s.label + " (" + std::to_string(s.runs) + " runs)'";
-        }
-        file_format::write_sealed(fig_dir + "/" + name + ".dat", "report", dat.str());
-        const std::string body = "set title '" + gp_quote(a.artefact) + ": performance profiles over " + std::to_string(a.strata.size()) +
-                                 " shared strata'\nset xlabel 'success rate {/Symbol t}'\n"
-                                 "set ylabel 'fraction of runs with score > {/Symbol t}'\nset yrange [0:1.05]\nset key top right\nset grid\n" +
-                                 plot + "\n";
-        if (run_gnuplot(options.gnuplot, fig_dir, name, body, rep.files, rep.notes))
-          figures.push_back({name, a.artefact + ": performance profiles",
-                             "rliable score distributions over the same " + std::to_string(a.strata.size()) +
-                                 " task × setting strata of the " + a.artefact +
-                                 " table for every method shown: fraction of runs with success rate > τ, with "
-                                 "stratified-bootstrap 95% bands (runs resampled within each stratum, 2000 replicates)."});
-      }
-    }
+    const FigureInputs inputs{results, logs, curves, layout, fig_dir, options.gnuplot, options.seed, options.reps};
+    DrawnFigures drawn = draw_figures(inputs, rep.files, rep.notes);
+    figures = std::move(drawn.figures);
+    figure_gaps = std::move(drawn.gaps);
   }
   rep.figures = static_cast<int>(figures.size());
 
   // ---- claims
-  const auto claims = check_claims(results, logs, options.seed, options.reps, reported);
+  const auto claims = check_claims(layout.claims, results, logs, options.seed, options.reps, reported);
   auto inconsistencies = paper_inconsistencies(reported);
   // Not the paper's, but what its text makes of our runs: a threshold that drops (almost) everything.
   for (const auto& line : filter_collapses(results)) inconsistencies.push_back("Our runs: " + line);

@@ -28,7 +28,7 @@ struct ReportFiles {
   int tables = 0, figures = 0;
 };
 
-// The tables are `layout`'s (benchmark/grid_tables.hpp: report_layout of the paper grid).
+// The tables, figures and claims are `layout`'s (benchmark/grid_tables.hpp: report_layout of a grid).
 ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
                          const ReportOptions& options = {});
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "report/declarations.hpp"
+
 namespace dspbench::report {
 
 // The identifying columns and the score of one result row.
@@ -147,11 +149,13 @@ struct TaskCategory {
 };
 
 // What the report renders, as a grid declares it (benchmark/grid_tables.hpp builds it from the
-// grid's [[category]] and [artefact.table] sections): the task groups and every table, in the
-// grid's order. Nothing in report/ declares a table of its own.
+// grid's [[category]], [artefact.table], [[figure]] and [[claim]] sections): the task groups,
+// every table, figure and claim, in the grid's order. Nothing in report/ declares one of its own.
 struct ReportLayout {
   std::vector<TaskCategory> categories;
   std::vector<TableSpec> tables;
+  std::vector<FigureSpec> figures{};
+  std::vector<ClaimSpec> claims{};
   // The paper's own tables (TableSpec::paper_table), in order.
   std::vector<TableSpec> paper_tables() const {
     std::vector<TableSpec> out;

@@ -18,13 +18,19 @@ const ClaimCheck& find_claim(const std::vector<ClaimCheck>& claims, const std::s
   return none;
 }
 
+// The claims grids/paper.toml declares, checked.
+std::vector<ClaimCheck> paper_claims(const std::vector<ResultRecord>& results, const FilterLogs& logs, uint64_t seed, int reps,
+                                     const std::map<std::string, PaperValue>& reported = {}) {
+  return check_claims(testing::paper_layout().claims, results, logs, seed, reps, reported);
+}
+
 TEST(ReportClaims, ThePapersOwnTableReproducesItsGains) {
   const std::string reported_path = testing::reported_csv_path();
   if (!file_exists(reported_path)) GTEST_SKIP() << "no " << reported_path;
   const std::string dir = testing::fresh_dir("claims_paper_table");
   EXPECT_EQ(testing::write_paper_noise_types(dir, reported_path, 5), 70);  // 6 tasks × 12 columns, NeedleReach Type 3 empty
   const auto reported = read_reported(reported_path);
-  const auto claims = check_claims(read_results(dir + "/results.csv"), {}, 1, 2000, reported);
+  const auto claims = paper_claims(read_results(dir + "/results.csv"), {}, 1, 2000, reported);
   const ClaimCheck& action = find_claim(claims, "+31 %");
   const ClaimCheck& trajectory = find_claim(claims, "+28 %");
   EXPECT_EQ(action.verdict, "reproduced") << action.evidence;
@@ -61,7 +67,7 @@ TEST(ReportClaims, ThePapersOwnTableReproducesItsGains) {
 TEST(ReportClaims, OneTaskIsInconclusiveNotAVerdict) {
   const std::string dir = testing::fresh_dir("claims_one_task");
   testing::write_fake_results(dir, testing::plausible, 3, {"NeedleReach"});
-  const auto claims = check_claims(read_results(dir + "/results.csv"), {}, 1, 500);
+  const auto claims = paper_claims(read_results(dir + "/results.csv"), {}, 1, 500);
   const ClaimCheck& action = find_claim(claims, "+31 %");
   EXPECT_EQ(action.verdict, "inconclusive: 0 of 6 tasks run (1 of 18 cells)") << action.evidence;  // no Poisson/Uniform
   EXPECT_NE(action.evidence.find("has runs for 1 of the 18 cells it needs"), std::string::npos) << action.evidence;
@@ -91,19 +97,19 @@ std::string write_noise_grid(const std::string& name, double dsp, double dp) {
 
 TEST(ReportClaims, GainsAreRelativeAndJudgedBothWays) {
   // DSP 0.655 vs Perturbed 0.5 is +31 % relative (0.155 absolute points): reproduced.
-  auto claims = check_claims(read_results(write_noise_grid("claims_rel", 0.655, 0.5) + "/results.csv"), {}, 1, 2000);
+  auto claims = paper_claims(read_results(write_noise_grid("claims_rel", 0.655, 0.5) + "/results.csv"), {}, 1, 2000);
   EXPECT_EQ(find_claim(claims, "+31 %").verdict, "reproduced") << find_claim(claims, "+31 %").evidence;
   EXPECT_EQ(find_claim(claims, "consistently").verdict, "reproduced") << find_claim(claims, "consistently").evidence;
   // +28 % claimed, +31 % measured with a tight CI: the claim's figure is excluded.
   EXPECT_EQ(find_claim(claims, "+28 %").verdict, "not reproduced") << find_claim(claims, "+28 %").evidence;
   EXPECT_NE(find_claim(claims, "+28 %").evidence.find("larger than claimed"), std::string::npos);
   // No gain at all.
-  claims = check_claims(read_results(write_noise_grid("claims_none", 0.5, 0.5) + "/results.csv"), {}, 1, 2000);
+  claims = paper_claims(read_results(write_noise_grid("claims_none", 0.5, 0.5) + "/results.csv"), {}, 1, 2000);
   EXPECT_EQ(find_claim(claims, "+31 %").verdict, "not reproduced");
   EXPECT_NE(find_claim(claims, "+31 %").evidence.find("smaller than claimed"), std::string::npos);
   EXPECT_EQ(find_claim(claims, "consistently").verdict, "inconclusive") << find_claim(claims, "consistently").evidence;
   // Perturbed better everywhere.
-  claims = check_claims(read_results(write_noise_grid("claims_worse", 0.3, 0.6) + "/results.csv"), {}, 1, 2000);
+  claims = paper_claims(read_results(write_noise_grid("claims_worse", 0.3, 0.6) + "/results.csv"), {}, 1, 2000);
   EXPECT_EQ(find_claim(claims, "consistently").verdict, "not reproduced");
 }
 
@@ -112,7 +118,7 @@ TEST(ReportClaims, WholeTaskSetVerdictsFollowTheRuns) {
   testing::write_fake_results(dir, testing::plausible, 5, testing::kManipulationTasks);
   const auto results = read_results(dir + "/results.csv");
   const auto logs = read_filter_logs(CellStore(dir), results);
-  const auto claims = check_claims(results, logs, 1, 1000);
+  const auto claims = paper_claims(results, logs, 1, 1000);
   ASSERT_EQ(claims.size(), 8u);
   EXPECT_EQ(find_claim(claims, "outperforms the baselines").verdict, "reproduced");  // DSP ≈ 0.8 vs BC ≈ 0.7 at 100
   EXPECT_EQ(find_claim(claims, "Online filtering").verdict, "reproduced");          // online beats offline by 0.1
@@ -121,7 +127,7 @@ TEST(ReportClaims, WholeTaskSetVerdictsFollowTheRuns) {
   const std::string worse = testing::fresh_dir("claims_full_worse");
   testing::write_fake_results(worse, [](const testing::FakeRow& r) { return r.method == "dsp" ? 0.1 : 0.9; }, 5,
                               testing::kManipulationTasks);
-  const auto w = check_claims(read_results(worse + "/results.csv"), {}, 1, 1000);
+  const auto w = paper_claims(read_results(worse + "/results.csv"), {}, 1, 1000);
   EXPECT_EQ(find_claim(w, "outperforms the baselines").verdict, "not reproduced");
   EXPECT_EQ(find_claim(w, "recall and accuracy").verdict, "inconclusive: 0 of 3 tasks run");  // no logs given
 }
@@ -134,11 +140,11 @@ TEST(ReportClaims, BiPegTransferGainIsAgainstThePapersDex) {
     out << "BiPegTransfer,dsp,100,0,none,mean,online," << s << "," << 0.78 + 0.02 * s << ",ok,50,h,x\n";
   file_format::write_sealed(dir + "/results.csv", "results", out.str());
   std::map<std::string, PaperValue> reported = {{reported_key("baselines", "BiPegTransfer", "DEX"), {"0.18", "0.14"}}};
-  const auto claims = check_claims(read_results(dir + "/results.csv"), {}, 1, 2000, reported);
+  const auto claims = paper_claims(read_results(dir + "/results.csv"), {}, 1, 2000, reported);
   const ClaimCheck& c = find_claim(claims, "+355 %");
   EXPECT_EQ(c.verdict, "reproduced") << c.evidence;  // IQM 0.84 / 0.18 − 1 = +367 %, CI covers +355 %
   EXPECT_NE(c.evidence.find("against DEX 0.18"), std::string::npos) << c.evidence;
-  EXPECT_EQ(find_claim(check_claims(read_results(dir + "/results.csv"), {}, 1, 500), "+355 %").verdict, "inconclusive");
+  EXPECT_EQ(find_claim(paper_claims(read_results(dir + "/results.csv"), {}, 1, 500), "+355 %").verdict, "inconclusive");
 }
 
 TEST(ReportClaims, PaperGainsAreExplainedNotListedAsUnexplained) {

@@ -1,0 +1,39 @@
+// The page's figures: gnuplot data (.dat), script (.gp), PNG and PDF of every figure the layout
+// declares (ReportLayout::figures, from the grid's [[figure]] sections), in declaration order.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "report/claims.hpp"
+#include "report/curves.hpp"
+#include "report/results_table.hpp"
+
+namespace dspbench::report {
+
+// A figure drawn: its file stem, the page's title for it and its caption.
+struct DrawnFigure {
+  std::string name, title, caption;
+};
+
+struct FigureInputs {
+  const std::vector<ResultRecord>& results;
+  const FilterLogs& logs;
+  const std::vector<CurveSeries>& curves;
+  const ReportLayout& layout;
+  std::string dir;      // where the files go (DIR/report/figures)
+  std::string gnuplot;  // the program (found: the caller checks)
+  uint64_t seed = 0;    // root of the bootstrap streams
+  int reps = 50000;
+};
+
+struct DrawnFigures {
+  std::vector<DrawnFigure> figures;
+  std::vector<std::string> gaps;  // "name: why it was not drawn" (no runs)
+};
+
+// Draws layout.figures in order; the files written are appended to `files`, gnuplot's failures to `notes`.
+DrawnFigures draw_figures(const FigureInputs& in, std::vector<std::string>& files, std::vector<std::string>& notes);
+
+}  // namespace dspbench::report
