@@ -142,9 +142,9 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   }
   for (const auto& [key, node] : root)
     DSP_DEMAND(key.str() == "sets" || key.str() == "artefact" || key.str() == "category" || key.str() == "figure" ||
-                   key.str() == "claim",
+                   key.str() == "claim" || key.str() == "page_from",
                toml_line(source, node) << ": unknown grid key '" << key.str()
-                                       << "' (known: sets, category, artefact, figure, claim)");
+                                       << "' (known: sets, category, artefact, figure, claim, page_from)");
   std::map<std::string, std::vector<std::string>> sets;
   if (const toml::node* node = root.get("sets")) {
     const auto* table = node->as_table();
@@ -159,6 +159,26 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   grid.categories = parse_categories(root, source, sets, paper_tasks());
   grid.figures = parse_figures(root, source, sets, paper_tasks());
   grid.claims = parse_claims(root, source, sets, paper_tasks());
+  // page_from = "<grid>": the page draws that grid's figures and checks its claims, so a grid
+  // that runs a subset of the paper's cells need not repeat the paper's declarations.
+  if (const toml::node* node = root.get("page_from")) {
+    const std::string at = toml_line(source, *node);
+    const std::string from = toml_string(root, "page_from", source, "");
+    DSP_DEMAND(grid.figures.empty() && grid.claims.empty(),
+               at << ": 'page_from' takes the figures and claims of grid '" << from
+                  << "'; this grid declares its own too (keep one of the two)");
+    Grid other;
+    try {
+      other = load_grid(from);
+    } catch (const Error& e) {
+      DSP_FAIL(at << ": page_from: " << e.what());
+    }
+    DSP_DEMAND(other.page_from.empty(), at << ": grid '" << from << "' itself takes its page from '" << other.page_from
+                                           << "'; name that grid instead");
+    grid.page_from = from;
+    grid.figures = other.figures;
+    grid.claims = other.claims;
+  }
   for (const auto& node : *artefacts) {
     const auto* a = node.as_table();
     DSP_DEMAND(a, toml_line(source, node) << ": each [[artefact]] must be a table");

@@ -61,6 +61,7 @@ struct Grid {
   std::vector<Artefact> artefacts;
   std::vector<report::FigureSpec> figures;  // [[figure]], in order
   std::vector<report::ClaimSpec> claims;    // [[claim]], in order
+  std::string page_from;                    // page_from: the grid whose figures and claims these are ("" = its own)
   const Artefact& artefact(const std::string& name) const;  // throws naming the known ones
 };
 

@@ -167,3 +167,34 @@ TEST(GridFigures, BadDeclarationsAreErrorsNamingTheFileLineAndKey) {
 
 }  // namespace
 }  // namespace dspbench
+
+namespace dspbench {
+namespace {
+
+// page_from: a grid of a subset of the paper's cells takes the paper grid's page declarations.
+TEST(GridPageFrom, TakesTheNamedGridsFiguresAndClaims) {
+  const Grid paper = load_grid("paper");
+  const Grid g = parse_grid("page_from = \"paper\"\n" + kArtefact, "g.toml");
+  EXPECT_EQ(g.page_from, "paper");
+  ASSERT_EQ(g.figures.size(), paper.figures.size());
+  ASSERT_EQ(g.claims.size(), paper.claims.size());
+  ASSERT_FALSE(g.figures.empty());
+  EXPECT_EQ(g.figures.front().kind, paper.figures.front().kind);
+  EXPECT_EQ(g.claims.back().name, paper.claims.back().name);
+  // The shipped grids that run subsets of the paper's cells use it.
+  for (const std::string name : {"reference", "readme"}) EXPECT_EQ(load_grid(name).claims.size(), paper.claims.size()) << name;
+}
+
+TEST(GridPageFrom, ErrorsNameTheFileLineAndGrid) {
+  EXPECT_EQ(testing::error_text([] { parse_grid("page_from = \"papr\"\n" + kArtefact, "bad.toml"); }).rfind(
+                "bad.toml:1: page_from: unknown grid 'papr'; did you mean 'paper'?", 0),
+            0u)
+      << testing::error_text([] { parse_grid("page_from = \"papr\"\n" + kArtefact, "bad.toml"); });
+  EXPECT_EQ(testing::error_text([] { parse_grid("page_from = 3\n" + kArtefact, "bad.toml"); }),
+            "bad.toml:1: 'page_from' must be a string, got an integer");
+  EXPECT_EQ(testing::error_text([] { parse_grid("page_from = \"paper\"\n" + kArtefact + "[[figure]]\nkind = \"curves\"\n", "bad.toml"); }),
+            "bad.toml:1: 'page_from' takes the figures and claims of grid 'paper'; this grid declares its own too (keep one of the two)");
+}
+
+}  // namespace
+}  // namespace dspbench
