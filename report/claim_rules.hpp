@@ -55,6 +55,13 @@ struct Coverage {
            " cells it needs (" + std::to_string(tasks_complete) + " of " + std::to_string(tasks_expected) +
            " tasks complete); a claim about the whole set is not judged on part of it.";
   }
+  // When the run set is incomplete: `c` says so (verdict and evidence) and the claim is not judged.
+  bool leaves_unjudged(ClaimCheck& c) const {
+    if (complete()) return false;
+    c.verdict = incomplete_verdict();
+    c.evidence = "The run set " + shortfall();
+    return true;
+  }
 };
 using ExpectedStrata = std::vector<std::pair<std::string, std::vector<std::string>>>;  // task → its strata
 Coverage coverage(const ExpectedStrata& expected, const std::vector<const StrataScores*>& methods);

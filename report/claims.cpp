@@ -42,11 +42,7 @@ std::vector<ScoreMatrix> per_task_matrices(const ClaimSpec& spec, const std::vec
   ExpectedStrata expected;
   for (const auto& t : spec.tasks) expected.push_back({t, {t}});
   const Coverage cov = coverage(expected, methods);
-  if (!cov.complete()) {
-    c.verdict = cov.incomplete_verdict();
-    c.evidence = "The run set " + cov.shortfall();
-    return {};
-  }
+  if (cov.leaves_unjudged(c)) return {};
   std::vector<ScoreMatrix> out;
   for (const auto* m : methods) {
     out.push_back(matrix_over(*m, cov.strata));
@@ -130,11 +126,7 @@ ClaimCheck gain_claim(const ClaimSpec& s, const ClaimInputs& in, bool action) {
   }
   const Pair pair = method_and_versus(s, in.results);
   const Coverage cov = coverage(task_noise_strata(s), {&pair.dsp, &pair.dp});
-  if (!cov.complete()) {
-    c.verdict = cov.incomplete_verdict();
-    c.evidence = "The run set " + cov.shortfall();
-    return c;
-  }
+  if (cov.leaves_unjudged(c)) return c;
   const ScoreMatrix x = matrix_over(pair.dsp, cov.strata), y = matrix_over(pair.dp, cov.strata);
   if (x.empty() || y.empty()) {
     c.verdict = "inconclusive";
@@ -186,11 +178,7 @@ ClaimCheck consistent_gain(const ClaimSpec& s, const ClaimInputs& in) {
            "when some condition's Bonferroni-adjusted (1 − 0.05/6) CI lies below 0; inconclusive otherwise.";
   const Pair pair = method_and_versus(s, in.results);
   const Coverage cov = coverage(task_noise_strata(s), {&pair.dsp, &pair.dp});
-  if (!cov.complete()) {
-    c.verdict = cov.incomplete_verdict();
-    c.evidence = "The run set " + cov.shortfall();
-    return c;
-  }
+  if (cov.leaves_unjudged(c)) return c;
   bool all_above = true, some_below = false;
   std::string parts;
   for (const auto& n : s.noises) {
