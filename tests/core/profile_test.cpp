@@ -146,8 +146,11 @@ TEST(ProfileMethodSections, DescribeGivesEveryOptionItsColumn) {
   const auto lr = std::find(keys.begin(), keys.end(), "profile.fast_lr");
   ASSERT_NE(lr, keys.end());
   EXPECT_EQ(*(lr - 1), "profile.ema_rate");
-  for (const auto& kv : p.describe(kSections))
-    if (kv.first == "profile.slow_steps") EXPECT_EQ(kv.second, "9");
+  for (const auto& kv : p.describe(kSections)) {
+    if (kv.first == "profile.slow_steps") {
+      EXPECT_EQ(kv.second, "9");
+    }
+  }
   EXPECT_EQ(p.describe({}).size(), keys.size() - 4);
 }
 
