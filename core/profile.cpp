@@ -40,58 +40,45 @@ const IntegerKey kIntegerKeys[] = {
     {"eval_every", &Profile::eval_every, kMaxSteps, 0},
 };
 
-void read_integer(const toml::table& table, const std::string& source, const IntegerKey& k, Profile& p) {
-  const auto* node = table.get(k.key);
-  if (!node) return;
+// `node` as an integer in [min, max]; `where` is "file:line: 'key'" (errors start with it).
+int64_t integer_in(const toml::node& node, const std::string& where, int64_t min, int64_t max) {
   // as_integer, not value<int64_t>: toml++ would convert a float such as 3e22 with undefined
   // behaviour (found by fuzz_profile), and a float or string is a mistake, not a number.
-  const auto* integer = node->as_integer();
-  DSP_DEMAND(integer != nullptr, toml_line(source, *node) << ": '" << k.key << "' must be an integer, got " << toml_type_name(*node));
+  const auto* integer = node.as_integer();
+  DSP_DEMAND(integer != nullptr, where << " must be an integer, got " << toml_type_name(node));
   const int64_t value = integer->get();
-  DSP_DEMAND(value >= k.min && value <= k.max, toml_line(source, *node) << ": '" << k.key << "' must be an integer in ["
-                                                                      << k.min << ", " << k.max << "], got " << value);
-  p.*k.field = static_cast<int>(value);
+  DSP_DEMAND(value >= min && value <= max, where << " must be an integer in [" << min << ", " << max << "], got " << value);
+  return value;
 }
 
-// A float key: an integer or a float, finite, in [min, max].
+// `node` as a number (an integer or a float), finite, in [min, max].
+double number_in(const toml::node& node, const std::string& where, double min, double max) {
+  DSP_DEMAND(node.is_number(), where << " must be a number, got " << toml_type_name(node));
+  const double value = node.is_integer() ? static_cast<double>(node.as_integer()->get()) : node.as_floating_point()->get();
+  DSP_DEMAND(std::isfinite(value) && value >= min && value <= max,
+             where << " must be in [" << format_double(min) << ", " << format_double(max) << "], got " << format_double(value));
+  return value;
+}
+
+std::string top_level(const std::string& source, const toml::node& node, const char* key) {
+  return toml_line(source, node) + ": '" + key + "'";
+}
+
+void read_integer(const toml::table& table, const std::string& source, const IntegerKey& k, Profile& p) {
+  if (const auto* node = table.get(k.key)) p.*k.field = static_cast<int>(integer_in(*node, top_level(source, *node, k.key), k.min, k.max));
+}
+
 void read_real(const toml::table& table, const std::string& source, const char* key, double min, double max,
                double& out) {
-  const auto* node = table.get(key);
-  if (!node) return;
-  DSP_DEMAND(node->is_number(), toml_line(source, *node) << ": '" << key << "' must be a number, got " << toml_type_name(*node));
-  const double value =
-      node->is_integer() ? static_cast<double>(node->as_integer()->get()) : node->as_floating_point()->get();
-  DSP_DEMAND(std::isfinite(value) && value >= min && value <= max,
-             toml_line(source, *node) << ": '" << key << "' must be in [" << format_double(min) << ", " << format_double(max)
-                               << "], got " << format_double(value));
-  out = value;
-}
-
-std::string read_string(const toml::table& table, const std::string& source, const char* key, std::string fallback) {
-  const auto* node = table.get(key);
-  if (!node) return fallback;
-  DSP_DEMAND(node->is_string(), toml_line(source, *node) << ": '" << key << "' must be a string, got " << toml_type_name(*node));
-  return *node->value<std::string>();
+  if (const auto* node = table.get(key)) out = number_in(*node, top_level(source, *node, key), min, max);
 }
 
 // One value of a [method.<section>] table, type- and range-checked at its line.
 double read_option(const toml::node& node, const std::string& source, const MethodSection& section, const MethodOption& o) {
   const std::string where = toml_line(source, node) + ": [method." + section.name + "] '" + o.key + "'";
-  double value = 0;
-  if (o.integer) {
-    const auto* integer = node.as_integer();  // as read_integer: a float is a mistake, not a number
-    DSP_DEMAND(integer != nullptr, where << " must be an integer, got " << toml_type_name(node));
-    DSP_DEMAND(integer->get() >= o.min && integer->get() <= o.max,
-               where << " must be an integer in [" << static_cast<int64_t>(o.min) << ", " << static_cast<int64_t>(o.max)
-                     << "], got " << integer->get());
-    return static_cast<double>(integer->get());
-  }
-  DSP_DEMAND(node.is_number(), where << " must be a number, got " << toml_type_name(node));
-  value = node.is_integer() ? static_cast<double>(node.as_integer()->get()) : node.as_floating_point()->get();
-  DSP_DEMAND(std::isfinite(value) && value >= o.min && value <= o.max,
-             where << " must be in [" << format_double(o.min) << ", " << format_double(o.max) << "], got "
-                   << format_double(value));
-  return value;
+  if (o.integer)
+    return static_cast<double>(integer_in(node, where, static_cast<int64_t>(o.min), static_cast<int64_t>(o.max)));
+  return number_in(node, where, o.min, o.max);
 }
 
 // The [method.<section>] tables: every section and key known, every value in range.
@@ -207,8 +194,8 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   }
   Profile p;
   if (const auto* node = table.get("method")) read_method_sections(*node, source, sections, p);
-  p.name = read_string(table, source, "name", std::filesystem::path(source).stem().string());
-  p.description = read_string(table, source, "description", "");
+  p.name = toml_string(table, "name", source, std::filesystem::path(source).stem().string());
+  p.description = toml_string(table, "description", source, "");
   if (const auto* node = table.get("seeds")) {
     const auto* seeds = node->as_array();
     DSP_DEMAND(seeds, toml_line(source, *node) << ": 'seeds' must be a list of integers such as [1, 2, 3], got "
@@ -239,11 +226,11 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   read_real(table, source, "curve_stop_flat", 0.0, 1.0, p.curve_stop_flat);
   DSP_DEMAND(p.curve_stop_flat == 0 || p.eval_every > 0,
              toml_line(source, *table.get("curve_stop_flat")) << ": 'curve_stop_flat' needs 'eval_every' (the checkpoints it reads)");
-  p.action_noise = read_string(table, source, "action_noise", p.action_noise);
+  p.action_noise = toml_string(table, "action_noise", source, p.action_noise);
   DSP_DEMAND(p.action_noise == "executed" || p.action_noise == "recorded",
              toml_line(source, *table.get("action_noise")) << ": 'action_noise' must be 'executed' or 'recorded', got '"
                                                            << p.action_noise << "'");
-  p.schedule = read_string(table, source, "schedule", p.schedule);
+  p.schedule = toml_string(table, "schedule", source, p.schedule);
   DSP_DEMAND(p.schedule == "linear" || p.schedule == "cosine",
              toml_line(source, *table.get("schedule")) << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");
   return p;
