@@ -1,6 +1,7 @@
 #include "benchmark/grid.hpp"
 #include "benchmark/grid_claims.hpp"
 #include "benchmark/grid_figures.hpp"
+#include "benchmark/grid_keys.hpp"
 #include "benchmark/grid_tables.hpp"
 
 #include <toml++/toml.h>
@@ -286,7 +287,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
                   c.clean = clean;
                   c.perturbed = perturbed;
                   c.noise = perturbed > 0 ? (noise == "trajectory" ? trajectory.of(task) : noise) : "none";
-                  c.threshold = threshold == "paper" ? (trajectory_type(c.noise) > 0 ? "strict" : "mean") : threshold;
+                  c.threshold = threshold == "paper" ? grid_keys::paper_threshold(c.noise) : threshold;
                   c.mode = mode;
                   c.filter_clean = filter_clean;
                   validate_declared(c, at);

@@ -90,6 +90,8 @@ std::string name_of(const toml::table& table, const char* key, const std::string
   return name;
 }
 
+std::string paper_threshold(const std::string& noise) { return trajectory_type(noise) > 0 ? "strict" : "mean"; }
+
 const std::vector<std::string>& modes_known() {
   static const std::vector<std::string> modes = {"online", "offline"};
   return modes;
@@ -104,8 +106,8 @@ report::ThresholdChoice threshold_of(const toml::table& table, const char* key, 
       c.fallback = name;
       return c;
     }
-    for (const auto& n : noise_names())
-      if (trajectory_type(n) > 0) c.by_noise[n] = "strict";
+    c.fallback = paper_threshold("none");
+    for (const auto& n : noise_names()) c.by_noise[n] = paper_threshold(n);
     return c;
   };
   const toml::node* node = table.get(key);

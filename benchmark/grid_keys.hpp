@@ -54,6 +54,9 @@ std::string name_of(const toml::table& table, const char* key, const std::string
 
 // The two filter modes.
 const std::vector<std::string>& modes_known();
+// The paper's threshold for rows of `noise`: μ̂−σ̂ ("strict") for trajectory-level noise, μ̂
+// ("mean") otherwise, clean data included. What "paper" means in cells, figures and claims.
+std::string paper_threshold(const std::string& noise);
 
 // A threshold per noise: a name, "paper" (the default: μ̂, and μ̂−σ̂ for trajectory-level noise, as
 // a cell block's "paper" resolves) or a table { default = "mean", type1 = "strict" }.
