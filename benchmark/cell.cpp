@@ -161,6 +161,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   demo.noise = config.perturbed > 0 ? config.noise : "none";
   demo.perturb_share = profile.perturb_share;
   demo.action_noise = profile.action_noise;
+  demo.perturbed_kept = profile.perturbed_kept;
   demo.seed = config.seed;
   demo.threads = threads;
   const DemoSet demos = given ? *given : generate_demonstrations(demo);
@@ -169,6 +170,9 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   train_options.threshold = config.threshold;
   train_options.mode = config.mode;
   train_options.filter_clean = config.filter_clean;
+  const TaskSpec spec = task_spec(config.task);
+  train_options.jaw_dims = spec.jaw_dims();
+  train_options.horizon = spec.horizon;
   // Success along training: the same scenes and the same policy stream as the final evaluation,
   // so a checkpoint at the last step is the final evaluation.
   const MethodEntry& method = find_method(config.method);
@@ -258,7 +262,12 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   c.emplace_back("demo_non_finite_episodes",
                  demos.non_finite_episodes >= 0 ? std::to_string(demos.non_finite_episodes) : "");
   c.emplace_back("demo_source", demos.source);
+  c.emplace_back("demo_perturbed_attempts", demos.perturbed_attempts >= 0 ? std::to_string(demos.perturbed_attempts) : "");
+  c.emplace_back("demo_perturbed_selection", demos.perturbed.size() > 0 ? demos.perturbed_selection : "");
   c.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
+  std::string logs;
+  for (const auto& log : outcome.logs) logs += (logs.empty() ? "" : " ") + log.suffix + "=" + log.kind;
+  c.emplace_back("method_logs", logs);
   c.emplace_back("wall_seconds", fixed(wall, 2));
   c.emplace_back("config_hash", key);
   for (const auto& kv : describe_profile(profile)) c.push_back(kv);
@@ -270,6 +279,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   for (const auto& kv : build_provenance()) c.push_back(kv);
   c.emplace_back("format", kResultFormat);
   run.filter_log = outcome.filter_log;
+  run.logs = outcome.logs;
   run.curve = std::move(curve);
   return run;
 }

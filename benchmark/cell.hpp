@@ -53,6 +53,7 @@ struct CurvePoint {
 struct CellRun {
   ResultRow row;
   std::vector<FilterMetrics> filter_log;
+  std::vector<MethodLog> logs;    // the method's own files beside the row (the row's method_logs lists them)
   std::vector<CurvePoint> curve;  // empty unless the profile's eval_every is set
 };
 

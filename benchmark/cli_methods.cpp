@@ -25,12 +25,12 @@ Subcommand add_methods(CLI::App& app) {
                 const MethodSection& s = m.section();
                 section = s.name;
                 options.clear();
-                const auto number = [&](const MethodOption& o, double x) {
-                  return o.integer ? std::to_string(static_cast<long long>(x)) : text::shortest(x);
-                };
-                for (const auto& o : s.options)
-                  options += (options.empty() ? "" : ", ") + o.key + " = " + number(o, profile.option(s, o.key)) + " [" +
-                             number(o, o.min) + ", " + number(o, o.max) + "]";
+                for (const auto& o : s.options) {
+                  std::string range;
+                  for (const auto& c : o.choices) range += (range.empty() ? "" : " | ") + c;
+                  if (!o.is_choice()) range = o.text(o.min) + ", " + o.text(o.max);
+                  options += (options.empty() ? "" : ", ") + o.key + " = " + o.text(profile.option(s, o.key)) + " [" + range + "]";
+                }
               }
               const std::string label = m.label + (m.mix_label.empty() ? "" : " (" + m.mix_label + ")");
               std::printf("%-12s %-20s %-10s %-8s %s\n", m.name.c_str(), label.c_str(), m.filters ? "yes" : "no",

@@ -110,7 +110,7 @@ Subcommand add_expert(CLI::App& app) {
               demo.perturbed_episodes = a->perturbed;
               demo.noise = a->perturbed > 0 ? a->noise : "none";
               demo.perturb_share = profile.perturb_share;
-              demand_dataset_file_reading("--save", profile.name, profile.action_noise);
+              demand_dataset_file_reading("--save", profile);
               demo.seed = a->seed;
               demo.threads = a->threads;
               const DemoSet demos = generate_demonstrations(demo);

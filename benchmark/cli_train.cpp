@@ -43,17 +43,19 @@ Subcommand add_train(CLI::App& app) {
   sub->add_option("--dataset", a->dataset,
                   "Train on the first --clean / --perturbed episodes of this file (written by `dspbench expert "
                   "--save`) instead of generating them; its task, noise and perturb share must match");
-  sub->add_flag("--force", a->force, "Replace --out (and its .filter.csv and .curve.csv) even when it is not a dspbench result file");
+  sub->add_flag("--force", a->force, "Replace --out (and its .filter.csv, .curve.csv and .diagnosis.csv) even when it is not a dspbench result file");
   return {sub, [a] {
             // Before anything else: a bad --out must not cost a training run.
             demand_output_path("--out", a->out, "results", a->force, {a->dataset});
             demand_output_path("--out", a->out + ".filter.csv", "filter_log", a->force, {a->dataset});
             demand_output_path("--out", a->out + ".curve.csv", "curve", a->force, {a->dataset});
+            for (const auto& log : find_method(a->cell.method).logs)
+              demand_output_path("--out", a->out + log.suffix, log.kind, a->force, {a->dataset});
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
             std::unique_ptr<DemoSet> given;
             if (!a->dataset.empty()) {
-              demand_dataset_file_reading("--dataset", profile.name, profile.action_noise);
+              demand_dataset_file_reading("--dataset", profile);
               const DatasetFile file = read_dataset_file(a->dataset);
               DSP_DEMAND(file.task == a->cell.task, "dataset '" << a->dataset << "' holds " << file.task
                                                                 << " demonstrations, not " << a->cell.task);
@@ -73,6 +75,7 @@ Subcommand add_train(CLI::App& app) {
               file_format::add_sealed_files(files, a->out + ".filter.csv", "filter_log", filter_log_csv(run.filter_log));
             if (!run.curve.empty())
               file_format::add_sealed_files(files, a->out + ".curve.csv", "curve", curve_csv(run.curve));
+            for (const auto& log : run.logs) file_format::add_sealed_files(files, a->out + log.suffix, log.kind, log.body);
             file_format::add_sealed_files(files, a->out, "results", to_csv({run.row}));
             write_files_atomically(files);
             const std::string status = run.row.get("status") == "ok"

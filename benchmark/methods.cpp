@@ -5,6 +5,7 @@
 
 #include "baselines/sections.hpp"
 #include "dsp/dsp_section.hpp"
+#include "dsp/filter_diagnosis.hpp"
 
 namespace dspbench {
 
@@ -38,8 +39,11 @@ constexpr double kBcCall = kBcStep / 3;    // forward only
 double bc_seconds(const Profile& p, bool) { return bc_steps(p) * kBcStep; }
 double dp_seconds(const Profile& p, bool) { return dp_steps(p) * kDiffusionStep; }
 // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
+// The scoring pass (kStage2Step − kDiffusionStep) runs once per policy sample of δ ([method.dsp] error_samples).
 double dsp_seconds(const Profile& p, bool scored) {
-  return dsp_stage1(p) * kDiffusionStep + dsp_stage2(p) * (scored ? kStage2Step : kDiffusionStep);
+  const int samples = p.integer_option(dsp_section(), "error_samples");
+  const double scored_step = kDiffusionStep + samples * (kStage2Step - kDiffusionStep);
+  return dsp_stage1(p) * kDiffusionStep + dsp_stage2(p) * (scored ? scored_step : kDiffusionStep);
 }
 double dsp_unscored_seconds(const Profile& p, bool) { return dsp_seconds(p, false); }
 }  // namespace
@@ -51,7 +55,8 @@ Registry<MethodEntry>& method_registry() {
       {"dp", "diffusion policy on D+D~ unfiltered (the paper's 'Perturbed' column when N~>0)", &make_dp_method,
        &dp_steps, "DP", "Perturbed", false, &dp_seconds, kSamplePass, &dp_section},
       {"dsp", "Diffusion Stabilizer Policy: stage 1 on D, stage 2 on D+D~ filtered by the action error",
-       &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass, &dsp_section},
+       &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass, &dsp_section,
+       {{dsp::kDiagnosisSuffix, "filter_diagnosis"}}},
       {"clean_only", "bound: the diffusion policy of dp on D alone (D~ thrown away)", &make_clean_only_method,
        &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass, &dp_section},
       {"oracle", "bound: the diffusion policy of dp on D+D~ less the transitions labelled perturbed (a perfect filter)",

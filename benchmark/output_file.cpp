@@ -68,10 +68,14 @@ void demand_output_path(const std::string& flag, const std::string& path, const 
   remove_stale_temporaries(dir);
 }
 
-void demand_dataset_file_reading(const std::string& flag, const std::string& profile_name,
-                                 const std::string& action_noise) {
-  DSP_DEMAND(action_noise == "executed", flag << ": profile '" << profile_name << "' has action_noise = '" << action_noise
-                                              << "'; dataset files hold executed-noise demonstrations only");
+void demand_dataset_file_reading(const std::string& flag, const Profile& profile) {
+  DSP_DEMAND(profile.action_noise == "executed", flag << ": profile '" << profile.name << "' has action_noise = '"
+                                                      << profile.action_noise
+                                                      << "'; dataset files hold executed-noise demonstrations only");
+  // A file does not record how its D̃ was selected, so it holds D̃ as generated, every episode.
+  DSP_DEMAND(profile.perturbed_kept == "all", flag << ": profile '" << profile.name << "' has perturbed_kept = '"
+                                                   << profile.perturbed_kept
+                                                   << "'; dataset files hold every perturbed episode (perturbed_kept = 'all') only");
 }
 
 }  // namespace dspbench

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "core/profile.hpp"
+
 namespace dspbench {
 
 // Throws Error naming `flag` and `path` unless `path` can take a dspbench file of `kind`: it is
@@ -14,10 +16,9 @@ namespace dspbench {
 void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
                         const std::vector<std::string>& inputs = {});
 
-// Dataset files do not record where the noise acted, so they hold the default reading only
-// (action_noise = "executed"); throws Error naming `flag` (--dataset, --save) and the profile
-// otherwise.
-void demand_dataset_file_reading(const std::string& flag, const std::string& profile_name,
-                                 const std::string& action_noise);
+// Dataset files do not record where the noise acted nor how D̃ was selected, so they hold the
+// default readings only (action_noise = "executed", perturbed_kept = "all"); throws Error naming
+// `flag` (--dataset, --save) and the profile otherwise.
+void demand_dataset_file_reading(const std::string& flag, const Profile& profile);
 
 }  // namespace dspbench

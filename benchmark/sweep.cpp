@@ -86,6 +86,14 @@ std::string replace_task(std::string key, const std::string& task) {
 }
 
 std::string fixed4(double x) { return text::fixed(x, 4); }
+
+// <cell>.csv → <cell><suffix>: the files that belong to a cell's row (for a row file given by
+// path; the sweep's own cells go through CellStore).
+std::string cell_sibling(const std::string& cell_path, const std::string& suffix) {
+  const std::string csv = CellStore::kRowSuffix;
+  const bool ends_csv = cell_path.size() >= csv.size() && cell_path.compare(cell_path.size() - csv.size(), csv.size(), csv) == 0;
+  return (ends_csv ? cell_path.substr(0, cell_path.size() - csv.size()) : cell_path) + suffix;
+}
 }  // namespace
 
 std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }  // the older in-line form
@@ -128,6 +136,12 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
     return true;
   };
   if (!column_of(header, row, "filter_recall").empty() && !intact(filter_log_path(path), "filter_log")) return false;
+  // And with the method's own files its row lists (method_logs: "<suffix>=<kind> ...").
+  std::istringstream logs(column_of(header, row, "method_logs"));
+  for (std::string log; logs >> log;) {
+    const size_t eq = log.find('=');
+    if (eq == std::string::npos || !intact(cell_sibling(path, log.substr(0, eq)), log.substr(eq + 1).c_str())) return false;
+  }
   const std::string every = column_of(header, row, "profile.eval_every");
   if (!every.empty() && every != "0" && column_of(header, row, "status") == "ok" &&
       !intact(curve_path(path), "curve"))
@@ -136,15 +150,6 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
 }
 
 
-namespace {
-// <cell>.csv → <cell><suffix>: the files that belong to a cell's row (for a row file given by
-// path; the sweep's own cells go through CellStore).
-std::string cell_sibling(const std::string& cell_path, const std::string& suffix) {
-  const std::string csv = CellStore::kRowSuffix;
-  const bool ends_csv = cell_path.size() >= csv.size() && cell_path.compare(cell_path.size() - csv.size(), csv.size(), csv) == 0;
-  return (ends_csv ? cell_path.substr(0, cell_path.size() - csv.size()) : cell_path) + suffix;
-}
-}  // namespace
 
 std::string filter_log_path(const std::string& cell_path) { return cell_sibling(cell_path, CellStore::kFilterLogSuffix); }
 std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_path, CellStore::kCurveSuffix); }
@@ -262,6 +267,8 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
         file_format::add_sealed_files(files, store.filter_log_path(cell.key), "filter_log", filter_log_csv(run.filter_log));
       if (!run.curve.empty())
         file_format::add_sealed_files(files, store.curve_path(cell.key), "curve", curve_csv(run.curve));
+      for (const auto& log : run.logs)
+        file_format::add_sealed_files(files, store.log_path(cell.key, log.suffix), log.kind, log.body);
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot

@@ -16,7 +16,7 @@ class BatchSampler {
                const std::vector<uint8_t>& from_perturbed, int batch_size)
       : inputs_(inputs), actions_(actions), perturbed_(perturbed), from_perturbed_(from_perturbed),
         batch_inputs_(batch_size, inputs.cols()), batch_actions_(batch_size, actions.cols()),
-        batch_perturbed_(batch_size, 0), batch_from_perturbed_(batch_size, 0) {}
+        batch_perturbed_(batch_size, 0), batch_from_perturbed_(batch_size, 0), batch_rows_(batch_size, 0) {}
 
   void draw(Rng& rng) {
     const uint64_t n = static_cast<uint64_t>(inputs_.rows());
@@ -26,12 +26,15 @@ class BatchSampler {
       batch_actions_.row(b) = actions_.row(i);
       batch_perturbed_[b] = perturbed_[i];
       batch_from_perturbed_[b] = from_perturbed_[i];
+      batch_rows_[b] = static_cast<int>(i);
     }
   }
   const MatRM& inputs() const { return batch_inputs_; }
   const MatRM& actions() const { return batch_actions_; }
   const std::vector<uint8_t>& perturbed() const { return batch_perturbed_; }
   bool from_perturbed(int row) const { return batch_from_perturbed_[row] != 0; }
+  // The dataset row that batch row `b` was drawn from.
+  int source_row(int b) const { return batch_rows_[b]; }
   int batch_size() const { return static_cast<int>(batch_inputs_.rows()); }
 
  private:
@@ -41,6 +44,7 @@ class BatchSampler {
   const std::vector<uint8_t>& from_perturbed_;
   MatRM batch_inputs_, batch_actions_;
   std::vector<uint8_t> batch_perturbed_, batch_from_perturbed_;
+  std::vector<int> batch_rows_;
 };
 
 }  // namespace dspbench

@@ -25,6 +25,8 @@ class CellStore {
   std::string filter_log_path(const std::string& key) const { return dir_ + "/" + key + kFilterLogSuffix; }
   std::string curve_path(const std::string& key) const { return dir_ + "/" + key + kCurveSuffix; }
   std::string resume_path(const std::string& key) const { return dir_ + "/" + key + kResumeSuffix; }
+  // A method's own file beside the row (MethodLog::suffix, e.g. ".diagnosis.csv").
+  std::string log_path(const std::string& key, const std::string& suffix) const { return dir_ + "/" + key + suffix; }
 
  private:
   std::string dir_;

@@ -27,6 +27,7 @@ Dataset Dataset::select(const std::vector<uint8_t>& keep) const {
     out.perturbed.push_back(perturbed[i]);
     out.from_perturbed.push_back(from_perturbed[i]);
     out.episode.push_back(episode[i]);
+    if (!expert_event.empty()) out.expert_event.push_back(expert_event[i]);
     ++row;
   }
   return out;
@@ -49,6 +50,14 @@ Dataset Dataset::concatenated(const Dataset& other) const {
   out.episode = episode;
   for (int e : other.episode) out.episode.push_back(e + episodes);
   out.episodes = episodes + other.episodes;
+  if (!expert_event.empty() || !other.expert_event.empty()) {
+    const auto events = [](const Dataset& d) {
+      return d.expert_event.empty() ? std::vector<uint8_t>(d.size(), kEventUnknown) : d.expert_event;
+    };
+    out.expert_event = events(*this);
+    const std::vector<uint8_t> more = events(other);
+    out.expert_event.insert(out.expert_event.end(), more.begin(), more.end());
+  }
   return out;
 }
 
@@ -94,9 +103,13 @@ std::string NormalizationOptions::describe() const {
 }
 
 NormalizedDataset NormalizedDataset::fit(const Dataset& data, const NormalizationOptions& options) {
+  return fit(data, data, options);
+}
+
+NormalizedDataset NormalizedDataset::fit(const Dataset& fit_on, const Dataset& data, const NormalizationOptions& options) {
   NormalizedDataset n;
-  n.input_norm = MinMaxNormalizer::fit(data.inputs, options.input_range_floor, options.input_clip);
-  n.action_norm = MinMaxNormalizer::fit(data.actions);
+  n.input_norm = MinMaxNormalizer::fit(fit_on.inputs, options.input_range_floor, options.input_clip);
+  n.action_norm = MinMaxNormalizer::fit(fit_on.actions);
   n.inputs = n.input_norm.normalized(data.inputs);
   n.actions = n.action_norm.normalized(data.actions);
   n.perturbed = data.perturbed;

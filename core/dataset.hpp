@@ -18,6 +18,9 @@ struct Dataset {
   std::vector<uint8_t> from_perturbed;   // the episode belongs to the perturbed set D̃
   std::vector<int32_t> episode;          // episode index within the dataset
   int episodes = 0;
+  // What the expert did at each transition (ExpertEvent bits), where known: generated
+  // demonstrations record it; a dataset read from a file or built by hand leaves it empty.
+  std::vector<uint8_t> expert_event;
 
   int size() const { return static_cast<int>(inputs.rows()); }
   int input_dim() const { return static_cast<int>(inputs.cols()); }
@@ -28,6 +31,12 @@ struct Dataset {
   // Concatenation, with episode indices of `other` shifted after this one's.
   Dataset concatenated(const Dataset& other) const;
 };
+
+// The bits of Dataset::expert_event. A jaw change: the expert's jaw command changes sign from
+// the previous step; a waypoint switch: the expert heads for another waypoint than at the
+// previous step (its action changes direction). Unknown: the row came from a dataset without
+// events, concatenated with one that has them.
+enum ExpertEvent : uint8_t { kJawChange = 1, kWaypointSwitch = 2, kEventUnknown = 0x80 };
 
 // Per-dimension min-max map to [−1, 1] (CleanDiffuser's idiom).
 // With range_floor > 0, a column whose range is below the floor gets the floor as its range,
@@ -70,6 +79,9 @@ struct NormalizedDataset {
   std::vector<uint8_t> perturbed, from_perturbed;
 
   static NormalizedDataset fit(const Dataset& data, const NormalizationOptions& options = {});
+  // The maps fitted on `fit_on` alone (e.g. DSP's clean set D), applied to `data` (D ∪ D̃):
+  // rows outside fit_on's ranges map outside [−1, 1] (inputs still clipped to the clip).
+  static NormalizedDataset fit(const Dataset& fit_on, const Dataset& data, const NormalizationOptions& options);
 };
 
 }  // namespace dspbench

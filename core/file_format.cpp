@@ -14,7 +14,8 @@ namespace dspbench::file_format {
 namespace {
 const std::map<std::string, int>& kinds() {
   static const std::map<std::string, int> k = {{"cell", 1},     {"filter_log", 1}, {"results", 1}, {"artefact", 1},
-                                               {"table", 1},    {"report", 1},     {"dataset", 1},    {"curve", 1}};
+                                               {"table", 1},    {"report", 1},     {"dataset", 1},    {"curve", 1},
+                                               {"filter_diagnosis", 1}};
   return k;
 }
 

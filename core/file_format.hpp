@@ -31,6 +31,7 @@ namespace dspbench::file_format {
 // The kinds this build writes, and the newest version of each it reads.
 //   cell        results/cells/<key>.csv            one result row (the sweep's cache)
 //   filter_log  results/cells/<key>.filter.csv     stage-2 filter metrics of a DSP cell
+//   filter_diagnosis  results/cells/<key>.diagnosis.csv  the filter per sample, window by window (dsp/filter_diagnosis.hpp)
 //   results     results.csv, `train --out` files   result rows
 //   artefact    results/artefacts/*.csv (and .data.csv)
 //   table       tables and report tables (.csv, .tex)

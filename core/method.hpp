@@ -65,6 +65,10 @@ struct TrainOptions {
   // D̃ scored once (offline), so the default is false: only D̃ is filtered. True is the other
   // reading (every sample of the mixed batch, or D ∪ D̃ offline, can be dropped).
   bool filter_clean = false;
+  // What the task says about its actions and episodes (envs/env.hpp TaskSpec), for a method that
+  // looks inside them: DSP's error without the jaw, its diagnosis by episode step.
+  std::vector<int> jaw_dims;
+  int horizon = 0;  // 0: unknown (the longest episode of the data is used)
   Checkpoints checkpoints;
   Resume resume;
 };
@@ -108,8 +112,17 @@ struct Stage2Summary {
   }
 };
 
+// A file a method writes beside its result row (`<row>.<suffix>`, sealed as `kind`), e.g. DSP's
+// filter diagnosis; the cell writes it in the same unit as the row.
+struct MethodLog {
+  std::string suffix;  // e.g. ".diagnosis.csv"
+  std::string kind;    // a file_format kind
+  std::string body;    // CSV text
+};
+
 struct TrainOutcome {
   KeyValues options;                       // every choice the method made, for provenance
+  std::vector<MethodLog> logs;             // written beside the row (not in snapshots: rebuilt at the end)
   std::vector<FilterMetrics> filter_log;   // online: one row per window; offline: the pass
   bool has_filter = false;
   FilterMetrics final_filter;              // last window (online) or the pass (offline)
@@ -163,6 +176,12 @@ struct MethodEntry {
   // The profile section it reads, [method.<name>] (several methods may share one: the filter's
   // bounds read dp's); null for a method without options.
   const MethodSection& (*section)() = nullptr;
+  // The files it may write beside its row (TrainOutcome::logs): `train --out` checks each
+  // `<out><suffix>` before any work.
+  struct LogFile {
+    std::string suffix, kind;
+  };
+  std::vector<LogFile> logs = {};
 
   const std::string& label_for(int perturbed_episodes) const {
     return perturbed_episodes > 0 && !mix_label.empty() ? mix_label : label;

@@ -76,6 +76,15 @@ void read_real(const toml::table& table, const std::string& source, const char* 
 // One value of a [method.<section>] table, type- and range-checked at its line.
 double read_option(const toml::node& node, const std::string& source, const MethodSection& section, const MethodOption& o) {
   const std::string where = toml_line(source, node) + ": [method." + section.name + "] '" + o.key + "'";
+  if (o.is_choice()) {
+    std::string known;
+    for (const auto& c : o.choices) known += (known.empty() ? "" : ", ") + c;
+    const auto* name = node.as_string();
+    DSP_DEMAND(name != nullptr, where << " must be one of " << known << " (a string), got " << toml_type_name(node));
+    const auto found = std::find(o.choices.begin(), o.choices.end(), name->get());
+    DSP_DEMAND(found != o.choices.end(), where << " must be one of " << known << ", got '" << name->get() << "'");
+    return static_cast<double>(found - o.choices.begin());
+  }
   if (o.integer)
     return static_cast<double>(integer_in(node, where, static_cast<int64_t>(o.min), static_cast<int64_t>(o.max)));
   return number_in(node, where, o.min, o.max);
@@ -119,6 +128,29 @@ void read_method_sections(const toml::node& node, const std::string& source, con
 }
 }  // namespace
 
+std::string MethodOption::text(double value) const {
+  if (is_choice()) {
+    const auto i = static_cast<size_t>(value);
+    DSP_ASSERT(value >= 0 && i < choices.size(), "choice index " << value << " of '" << key << "'");
+    return choices[i];
+  }
+  return integer ? std::to_string(static_cast<long long>(value)) : format_double(value);
+}
+
+const std::string& Profile::choice_option(const MethodSection& section, const std::string& key) const {
+  const MethodOption* o = section.option(key);
+  DSP_DEMAND(o && o->is_choice(), "[method." << section.name << "] has no choice option '" << key << "'");
+  return o->choices.at(static_cast<size_t>(option(section, key)));
+}
+
+void Profile::set_choice(const MethodSection& section, const std::string& key, const std::string& name) {
+  const MethodOption* o = section.option(key);
+  DSP_DEMAND(o && o->is_choice(), "[method." << section.name << "] has no choice option '" << key << "'");
+  const auto found = std::find(o->choices.begin(), o->choices.end(), name);
+  DSP_DEMAND(found != o->choices.end(), "[method." << section.name << "] '" << key << "' has no choice '" << name << "'");
+  method_options[section.name][key] = static_cast<double>(found - o->choices.begin());
+}
+
 const MethodOption* MethodSection::option(const std::string& key) const {
   for (const auto& o : options)
     if (o.key == key) return &o;
@@ -146,7 +178,7 @@ KeyValues Profile::describe(const MethodSections& sections) const {
     for (const MethodSection* s : sections)
       for (const auto& o : s->options)
         if (o.group == group)
-          out.emplace_back("profile." + o.column, o.integer ? std::to_string(integer_option(*s, o.key)) : format_double(option(*s, o.key)));
+          out.emplace_back("profile." + o.column, o.text(option(*s, o.key)));
   };
   KeyValues out = {{"profile", name},
                    {"profile.seeds", seed_list},
@@ -166,6 +198,10 @@ KeyValues Profile::describe(const MethodSections& sections) const {
                             {"profile.curve_stop_flat", format_double(curve_stop_flat)},
                             {"profile.action_noise", action_noise}})
     out.push_back(std::move(kv));
+  // The readings added since (issue 29), after every column results had before them.
+  for (auto& kv : KeyValues{{"profile.perturbed_kept", perturbed_kept}, {"profile.temperature", format_double(temperature)}})
+    out.push_back(std::move(kv));
+  options(MethodOption::Group::reading, out);
   return out;
 }
 
@@ -181,7 +217,7 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   static const std::set<std::string> known = {
       "name", "description", "seeds", "eval_episodes", "batch_size", "perturb_share", "hidden_dim",
       "emb_dim", "schedule", "ema_rate", "input_range_floor", "input_clip", "eval_every",
-      "curve_stop_flat", "action_noise", "method"};
+      "curve_stop_flat", "action_noise", "perturbed_kept", "temperature", "method"};
   for (const auto& entry : table) {
     const std::string k(entry.first.str());
     const toml::node& node = entry.second;
@@ -230,6 +266,11 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   DSP_DEMAND(p.action_noise == "executed" || p.action_noise == "recorded",
              toml_line(source, *table.get("action_noise")) << ": 'action_noise' must be 'executed' or 'recorded', got '"
                                                            << p.action_noise << "'");
+  p.perturbed_kept = toml_string(table, "perturbed_kept", source, p.perturbed_kept);
+  DSP_DEMAND(p.perturbed_kept == "all" || p.perturbed_kept == "successful",
+             toml_line(source, *table.get("perturbed_kept")) << ": 'perturbed_kept' must be 'all' or 'successful', got '"
+                                                             << p.perturbed_kept << "'");
+  read_real(table, source, "temperature", 0.0, 10.0, p.temperature);
   p.schedule = toml_string(table, "schedule", source, p.schedule);
   DSP_DEMAND(p.schedule == "linear" || p.schedule == "cosine",
              toml_line(source, *table.get("schedule")) << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");

@@ -19,9 +19,16 @@ struct MethodOption {
   std::string column;  // its results column, profile.<column> (the names results have always had)
   bool integer = true;
   double fallback = 0, min = 0, max = 0;
-  // Where its column sits in results: with the schedule (after profile.batch_size) or with the
-  // optimiser (after profile.ema_rate).
-  enum class Group { schedule, optimiser } group = Group::schedule;
+  // Where its column sits in results: with the schedule (after profile.batch_size), with the
+  // optimiser (after profile.ema_rate), or with the readings of the paper (at the end).
+  enum class Group { schedule, optimiser, reading } group = Group::schedule;
+  // A choice among names (a reading the paper leaves open): the profile gives one of them as a
+  // TOML string, the value is its index (`fallback` the default's), results show the name.
+  std::vector<std::string> choices = {};
+
+  bool is_choice() const { return !choices.empty(); }
+  // The value as results and `dspbench methods` show it.
+  std::string text(double value) const;
 };
 // A method's profile section: its options, and a check across them ("" or what is wrong).
 struct MethodSection {
@@ -43,6 +50,14 @@ struct Profile {
   // Where action-level noise acts (data/demonstrations.hpp): "executed" (the arm does the noisy
   // action) or "recorded" (the arm does the expert's; only D̃'s record is noisy).
   std::string action_noise = "executed";
+  // Which perturbed episodes D̃ keeps under action-level noise (data/demonstrations.hpp): "all"
+  // (the default), or "successful": only episodes that succeed at some step, as SurRoL's own
+  // generator keeps its episodes (surrol/data/data_generation.py). Trajectory-level D̃ is always
+  // kept whole: its types are defined by what goes wrong, and some never succeed.
+  std::string perturbed_kept = "all";
+  // The diffusion sampler's temperature (the scale of its initial noise), for evaluation and for
+  // DSP's scoring: CleanDiffuser's class default is 1, its tutorial samples at 0.5.
+  double temperature = 1.0;
   int hidden_dim = 512;          // the paper's width; smaller only in the smoke profile
   int emb_dim = 128;
   std::string schedule = "cosine";  // CleanDiffuser's default VP schedule
@@ -67,6 +82,9 @@ struct Profile {
   int integer_option(const MethodSection& section, const std::string& key) const {
     return static_cast<int>(option(section, key));
   }
+  // A choice option's name (MethodOption::choices), and setting it by name.
+  const std::string& choice_option(const MethodSection& section, const std::string& key) const;
+  void set_choice(const MethodSection& section, const std::string& key, const std::string& name);
   void set_option(const MethodSection& section, const std::string& key, double value);
 
   NormalizationOptions normalization() const { return {input_range_floor, input_clip}; }

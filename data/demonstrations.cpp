@@ -21,6 +21,7 @@ namespace {
 struct Episode {
   MatRM inputs, actions;
   std::vector<uint8_t> perturbed;
+  std::vector<uint8_t> event;  // ExpertEvent bits per step
   bool success_any = false;
   bool success_final = false;
   int non_finite_step = 0;  // 1-based step at which the physics turned non-finite, 0 if never
@@ -56,10 +57,23 @@ Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNois
   ep.inputs.resize(spec.horizon, spec.policy_input_dim());
   ep.actions.resize(spec.horizon, spec.act_dim);
   ep.perturbed.assign(spec.horizon, 0);
+  ep.event.assign(spec.horizon, 0);
+  const std::vector<int> jaws = spec.jaw_dims();
+  VecD previous_action;
+  int previous_waypoint = -1;
   for (int t = 0; t < spec.horizon; ++t) {
     for (int j = 0; j < spec.obs_dim; ++j) ep.inputs(t, j) = static_cast<float>(state.observation[j]);
     for (int j = 0; j < spec.goal_dim; ++j) ep.inputs(t, spec.obs_dim + j) = static_cast<float>(state.desired_goal[j]);
+    const int waypoint = expert->waypoint();
     const VecD clean_action = clipped(expert->act());
+    // What the expert did here, before any noise: the events the filter diagnosis sorts by.
+    if (t > 0) {
+      for (int j : jaws)
+        if ((clean_action[j] < 0) != (previous_action[j] < 0)) ep.event[t] |= kJawChange;
+      if (waypoint != previous_waypoint) ep.event[t] |= kWaypointSwitch;
+    }
+    previous_action = clean_action;
+    previous_waypoint = waypoint;
     VecD action = clean_action;
     bool deviates = expert->deviating();
     if (noise && noisy_step[t]) {
@@ -76,6 +90,7 @@ Episode roll_out(Env& env, uint64_t env_seed, int perturbation, const ActionNois
       ep.inputs.conservativeResize(t + 1, Eigen::NoChange);
       ep.actions.conservativeResize(t + 1, Eigen::NoChange);
       ep.perturbed.resize(t + 1);
+      ep.event.resize(t + 1);
       break;
     }
     ep.success_any = ep.success_any || state.success;
@@ -100,6 +115,7 @@ Dataset to_dataset(const std::vector<Episode>& episodes, bool from_perturbed, in
       d.perturbed.push_back(e.perturbed[t]);
       d.from_perturbed.push_back(from_perturbed ? 1 : 0);
       d.episode.push_back(static_cast<int32_t>(k));
+      d.expert_event.push_back(e.event[t]);
     }
     row += static_cast<int>(e.inputs.rows());
   }
@@ -171,22 +187,53 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
   out.clean_attempts = attempts;
   out.clean = to_dataset(kept, false, spec.policy_input_dim(), spec.act_dim);
 
-  std::vector<Episode> noisy(o.perturbed_episodes);
+  std::vector<Episode> noisy;
   if (o.perturbed_episodes > 0) {
+    DSP_DEMAND(o.perturbed_kept == "all" || o.perturbed_kept == "successful",
+               "perturbed_kept must be 'all' or 'successful', got '" << o.perturbed_kept << "'");
     const int fault_physics = fault_step("demo.physics");  // test hook (core/fault.hpp); -1 in real runs
     const ActionNoise noise = trajectory ? ActionNoise{} : make_action_noise(o.noise);
     const int type = trajectory_type(o.noise);
-    parallel_for(o.perturbed_episodes, o.threads, [&](int i) {
+    auto roll = [&](int k) {
       auto env = make_env(o.task);
-      noisy[i] = roll_out(*env, episode_seed(o.seed, "demo.perturbed", i), type, trajectory ? nullptr : &noise,
-                          o.perturb_share, o.action_noise == "recorded", i == 0 ? fault_physics : -1);
-    });
-    for (int i = 0; i < o.perturbed_episodes; ++i)
-      if (noisy[i].non_finite_step) {
-        ++out.non_finite_episodes;
-        std::fprintf(stderr, "dspbench: %s perturbed demonstration %d: the physics state turned non-finite at step %d; "
-                     "the episode is kept up to that step\n", spec.name.c_str(), i, noisy[i].non_finite_step);
+      return roll_out(*env, episode_seed(o.seed, "demo.perturbed", k), type, trajectory ? nullptr : &noise,
+                      o.perturb_share, o.action_noise == "recorded", k == 0 ? fault_physics : -1);
+    };
+    auto report_non_finite = [&](const Episode& e, int k, const char* fate) {
+      if (!e.non_finite_step) return;
+      ++out.non_finite_episodes;
+      std::fprintf(stderr, "dspbench: %s perturbed demonstration %d: the physics state turned non-finite at step %d; "
+                   "the episode is %s\n", spec.name.c_str(), k, e.non_finite_step, fate);
+    };
+    if (o.perturbed_kept == "successful" && !trajectory) {
+      // As the clean set: attempts in parallel chunks, the first successes kept in attempt order.
+      out.perturbed_selection = "successful at some step";
+      const int max_attempts = static_cast<int>(std::clamp<int64_t>(
+          int64_t{o.perturbed_episodes} * o.max_attempts_per_episode, 1, std::numeric_limits<int>::max()));
+      int attempts = 0;
+      while (static_cast<int>(noisy.size()) < o.perturbed_episodes) {
+        DSP_DEMAND(attempts < max_attempts, "perturbed_kept = successful: only " << noisy.size() << " of " << attempts
+                                                << " perturbed " << spec.name << " episodes (" << o.noise
+                                                << ") succeeded; cannot collect " << o.perturbed_episodes);
+        const int chunk = std::min(max_attempts - attempts,
+                                   std::max(o.threads, o.perturbed_episodes - static_cast<int>(noisy.size())));
+        std::vector<Episode> batch(chunk);
+        parallel_for(chunk, o.threads, [&](int i) { batch[i] = roll(attempts + i); });
+        for (auto& e : batch) {
+          report_non_finite(e, attempts, "dropped");
+          ++attempts;
+          if (e.success_any) noisy.push_back(std::move(e));
+          if (static_cast<int>(noisy.size()) == o.perturbed_episodes) break;
+        }
       }
+      out.perturbed_attempts = attempts;
+    } else {
+      if (o.perturbed_kept == "successful") out.perturbed_selection = "all (trajectory-level: kept whole)";
+      noisy.resize(o.perturbed_episodes);
+      parallel_for(o.perturbed_episodes, o.threads, [&](int i) { noisy[i] = roll(i); });
+      for (int i = 0; i < o.perturbed_episodes; ++i) report_non_finite(noisy[i], i, "kept up to that step");
+      out.perturbed_attempts = o.perturbed_episodes;
+    }
     int successes = 0;
     for (const auto& e : noisy) {
       successes += e.success_final ? 1 : 0;
@@ -240,6 +287,8 @@ DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const
   if (!file.perturbed_final_success.empty())
     out.perturbed_final_success.assign(file.perturbed_final_success.begin(),
                                        file.perturbed_final_success.begin() + perturbed);
+  out.perturbed_attempts = -1;  // a file does not record how its D̃ was selected
+  out.perturbed_selection = "as the dataset file holds it";
   // Non-finite attempts are counted per file, not per episode.
   out.non_finite_episodes = whole ? file.non_finite_episodes : -1;
   out.source = "dataset " + path + " fnv1a64=" + file.digest + " seed=" + std::to_string(file.seed) +

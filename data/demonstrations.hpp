@@ -25,6 +25,11 @@ struct DemoOptions {
   // the arm does and what D̃ records; "recorded", the arm does the expert's action and only D̃'s
   // record of it is noisy (the paper: "noise from the device used for recording the data").
   std::string action_noise = "executed";
+  // Which perturbed episodes D̃ keeps under action-level noise (Profile::perturbed_kept): "all",
+  // or "successful": attempt k uses the scene of D̃'s episode k, and the first Ñ attempts that
+  // succeed at some step are kept (SurRoL's generator's rule; the clean set's too). Trajectory-
+  // level D̃ is kept whole whatever this says: didnt_grasp and wrong_goal never succeed.
+  std::string perturbed_kept = "all";
   uint64_t seed = 1;
   int threads = 1;
   // Clean episodes that fail are discarded (as SurRoL does); give up after this many tries per kept one.
@@ -39,6 +44,8 @@ struct DemoSet {
   int clean_attempts = 0;
   int non_finite_episodes = 0;  // clean attempts and perturbed episodes whose physics turned non-finite (logged)
   double perturbed_success_rate = 0;  // share of D̃ episodes successful at their final step
+  int perturbed_attempts = 0;  // perturbed episodes rolled out to keep D̃ (Ñ unless success-filtered; -1: unknown)
+  std::string perturbed_selection = "all";  // "all", or "successful at some step" (DemoOptions::perturbed_kept)
   std::vector<int> clean_attempt_ends;           // per clean episode: attempts used up to and with it
   std::vector<uint8_t> perturbed_final_success;  // per perturbed episode
   // "generated", or which file and which of its episodes (demos_from_file): the result row

@@ -187,20 +187,32 @@ void DiffusionModel::sample(const MatRM& obs, MatRM& actions_out, Rng& rng, bool
   for (Eigen::Index i = 0; i < x_.size(); ++i) x_.data()[i] = options_.temperature * static_cast<float>(rng.normal());
   for (Eigen::Index i = 0; i < noise_.size(); ++i) noise_.data()[i] = static_cast<float>(rng.normal());
 
+  denoise(weights, obs, actions_out, /*deterministic=*/false);
+}
+
+void DiffusionModel::sample_deterministic(const MatRM& obs, MatRM& actions_out, bool use_ema) {
+  DSP_DEMAND(obs.rows() > 0, "sample needs at least one observation");
+  x_.setZero(obs.rows(), options_.act_dim);
+  denoise(use_ema ? ema_ : params_, obs, actions_out, /*deterministic=*/true);
+}
+
+void DiffusionModel::denoise(const nn::ParameterStore& weights, const MatRM& obs, MatRM& actions_out,
+                             bool deterministic) {
+  const Eigen::Index b = obs.rows();
   // Samples are independent: with two compute threads each denoises half of the rows end to
   // end in its own workspace, with no hand-off per layer.
   constexpr Eigen::Index kMinRowsToSplit = 64;
   nn::for_each_part(b >= kMinRowsToSplit, [&](int part, int parts) {
     const nn::ScopedComputeThreads one_thread(1);
     const auto [r0, r1] = nn::part_range(b, part, parts, 8);
-    denoise_rows(weights, obs, r0, r1 - r0, sample_ws_[part]);
+    denoise_rows(weights, obs, r0, r1 - r0, sample_ws_[part], deterministic);
   });
   if (options_.clip_actions) x_ = x_.cwiseMax(-1.0f).cwiseMin(1.0f);
   actions_out = x_;
 }
 
 void DiffusionModel::denoise_rows(const nn::ParameterStore& weights, const MatRM& obs, Eigen::Index r0,
-                                  Eigen::Index n, PearceWorkspace& ws) {
+                                  Eigen::Index n, PearceWorkspace& ws, bool deterministic) {
   const Eigen::Index b = obs.rows();
   network_.resize(ws, n);
   network_.forward_condition(weights, obs.middleRows(r0, n), ws, false);
@@ -221,6 +233,10 @@ void DiffusionModel::denoise_rows(const nn::ParameterStore& weights, const MatRM
       pred = (x - alpha * pred) / sigma;
     }
     const float ratio = static_cast<float>(coeffs_.ratio[i]);
+    if (deterministic) {  // DDIM, η = 0: α_{i−1} x̂0 + σ_{i−1} ε̂, no fresh noise
+      x = ratio * (x - sigma * pred) + static_cast<float>(coeffs_.sigma[i - 1]) * pred;
+      continue;
+    }
     const float eps_coeff = static_cast<float>(coeffs_.eps_coeff[i]);
     x = ratio * (x - sigma * pred) + eps_coeff * pred;
     if (i > 1) {

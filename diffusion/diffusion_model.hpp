@@ -59,6 +59,9 @@ class DiffusionModel {
 
   // DDPM sampling for any batch size; actions_out is resized to obs.rows() × A.
   void sample(const MatRM& obs, MatRM& actions_out, Rng& rng, bool use_ema = true);
+  // One deterministic action per observation: DDIM with η = 0 from x_T = 0 on the same time
+  // grid (x_{i−1} = α_{i−1} x̂0 + σ_{i−1} ε̂), drawing nothing. DSP's "ddim" scoring reading.
+  void sample_deterministic(const MatRM& obs, MatRM& actions_out, bool use_ema = true);
 
   int64_t step_count() const { return optimizer_.step_count(); }
   // Set once the loss or the weights became NaN/Inf; training continues regardless.
@@ -100,7 +103,9 @@ class DiffusionModel {
   PearceWorkspace slice_ws_[2];  // row slices of train_ws_, one per compute thread
   // Runs the denoising loop on rows [r0, r0 + n) of x_ (and of obs) in `ws`.
   void denoise_rows(const nn::ParameterStore& weights, const MatRM& obs, Eigen::Index r0, Eigen::Index n,
-                    PearceWorkspace& ws);
+                    PearceWorkspace& ws, bool deterministic = false);
+  // The denoising loop over every row of x_ (split across the compute threads), then the clip.
+  void denoise(const nn::ParameterStore& weights, const MatRM& obs, MatRM& actions_out, bool deterministic);
 
   // sampling buffers (resized to the batch sampled); one workspace per compute thread
   PearceWorkspace sample_ws_[2];

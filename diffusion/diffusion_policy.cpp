@@ -14,6 +14,7 @@ DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int 
   o.emb_dim = profile.emb_dim;
   o.schedule = profile.schedule;
   o.ema_rate = static_cast<float>(profile.ema_rate);
+  o.temperature = static_cast<float>(profile.temperature);
   return o;
 }
 
@@ -39,8 +40,8 @@ std::shared_ptr<DiffusionModel> new_model(const DiffusionOptions& options, const
 }  // namespace
 
 DiffusionTraining::DiffusionTraining(const Dataset& set, const Profile& profile, const TrainOptions& train,
-                                     const Rng& rng, TrainOutcome& outcome)
-    : data(NormalizedDataset::fit(set, profile.normalization())),
+                                     const Rng& rng, TrainOutcome& outcome, const Dataset* fit_on)
+    : data(NormalizedDataset::fit(fit_on ? *fit_on : set, set, profile.normalization())),
       options(diffusion_options_for(profile, set.input_dim(), set.act_dim())),
       model(new_model(options, profile, rng)),
       checkpoints(train.checkpoints, model, data) {

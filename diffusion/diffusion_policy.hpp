@@ -56,7 +56,8 @@ class CheckpointPolicy {
 
 // What every diffusion method trains on one dataset (dp and the bounds on their set, DSP on
 // D ∪ D̃): the normalised data, the model (initialised from rng's "init" child) and its
-// checkpoints; the options are recorded in `outcome`.
+// checkpoints; the options are recorded in `outcome`. The normalisers are fitted on `fit_on`
+// when given (DSP's normalizer = "clean": on D), else on the set itself.
 struct DiffusionTraining {
   NormalizedDataset data;
   DiffusionOptions options;
@@ -64,7 +65,7 @@ struct DiffusionTraining {
   CheckpointPolicy checkpoints;
 
   DiffusionTraining(const Dataset& set, const Profile& profile, const TrainOptions& train, const Rng& rng,
-                    TrainOutcome& outcome);
+                    TrainOutcome& outcome, const Dataset* fit_on = nullptr);
   // The trained policy: the model's EMA weights behind the data's normalisers.
   std::unique_ptr<Policy> policy() const;
 };

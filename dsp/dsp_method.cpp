@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "core/error.hpp"
@@ -17,6 +18,7 @@
 #include "core/rng.hpp"
 #include "diffusion/diffusion_policy.hpp"
 #include "dsp/dsp_section.hpp"
+#include "dsp/filter_diagnosis.hpp"
 #include "dsp/stage2_filter.hpp"
 #include "dsp/thresholds/filter_metrics.hpp"
 #include "dsp/thresholds/thresholds.hpp"
@@ -36,11 +38,26 @@ std::string at_most_a_million_filter_rows(const std::map<std::string, double>& v
 
 // The paper's 100k steps, split evenly (the paper does not say how; ours).
 const MethodSection& dsp::dsp_section() {
-  static const MethodSection section{"dsp",
-                                     {{"stage1_steps", "dsp_stage1_steps", true, 50000, 1, 100000000},
-                                      {"stage2_steps", "dsp_stage2_steps", true, 50000, 1, 100000000},
-                                      {"filter_log_every", "filter_log_every", true, 1000, 1, 100000000}},
-                                     &at_most_a_million_filter_rows};
+  using Group = MethodOption::Group;
+  // The scoring choices the paper leaves open (issue 29), today's reading first (the default):
+  //   error          δ over every action dimension; without the jaw dimensions (a jaw acts by
+  //                  its sign, so a wrong jaw sample costs δ ≈ 1 where position noise costs 0.1);
+  //                  or each dimension divided by its standard deviation on D
+  //   error_samples  δ as the median over this many policy samples
+  //   score_sampler  DDPM (stochastic, as evaluation samples) or DDIM with η = 0 from x_T = 0
+  //                  (one deterministic action per state)
+  //   normalizer     the min-max maps fitted on D ∪ D̃ before stage 1, or on D alone ("stage 1
+  //                  using only clean data"; then stage 1 is the same for every noise and Ñ)
+  static const MethodSection section{
+      "dsp",
+      {{"stage1_steps", "dsp_stage1_steps", true, 50000, 1, 100000000},
+       {"stage2_steps", "dsp_stage2_steps", true, 50000, 1, 100000000},
+       {"filter_log_every", "filter_log_every", true, 1000, 1, 100000000},
+       {"error", "dsp_error", true, 0, 0, 0, Group::reading, {"all", "no_jaw", "spread"}},
+       {"error_samples", "dsp_error_samples", true, 1, 1, 16, Group::reading},
+       {"score_sampler", "dsp_score_sampler", true, 0, 0, 0, Group::reading, {"ddpm", "ddim"}},
+       {"normalizer", "dsp_normalizer", true, 0, 0, 0, Group::reading, {"mix", "clean"}}},
+      &at_most_a_million_filter_rows};
   return section;
 }
 
@@ -100,10 +117,11 @@ struct DspProgress {
   int stage = 1;
   FilterWindow window;        // online: the stage-2 steps not yet closed into a filter-log row
   std::vector<uint8_t> keep;  // offline: the scoring pass's keep mask over the mix (empty before it)
+  FilterDiagnosis diagnosis;  // the filter per sample, window by window (dsp/filter_diagnosis.hpp)
 
   template <class Io, class Self>
   static void snapshot_fields(Io& io, Self& p) {
-    io(p.stage, p.window, p.keep);
+    io(p.stage, p.window, p.keep, p.diagnosis);
   }
 };
 
@@ -126,6 +144,92 @@ struct DspRun {
   DspRun& operator=(const DspRun&) = delete;
 };
 
+// How stage 2 scores a sample: δ = Σ_j w_j (â_j − a_j)² in normalised units over `samples`
+// policy samples (their median), each a DDPM sample or the deterministic DDIM one. The
+// profile's [method.dsp] error, error_samples and score_sampler; the default (every w_j = 1, one
+// DDPM sample) is the paper's literal δ = ‖â − a‖².
+struct Scorer {
+  std::string error = "all";  // "all", "no_jaw", "spread"
+  std::vector<float> weights;  // per action dimension; empty: all 1 (the default path, unchanged)
+  int samples = 1;
+  bool deterministic = false;
+  std::string describe;        // for the row's method_options
+
+  static Scorer of(const Profile& profile, const TrainOptions& train, const NormalizedDataset& data, int n_clean) {
+    Scorer sc;
+    sc.error = profile.choice_option(dsp::dsp_section(), "error");
+    sc.samples = profile.integer_option(dsp::dsp_section(), "error_samples");
+    sc.deterministic = profile.choice_option(dsp::dsp_section(), "score_sampler") == "ddim";
+    const int a = static_cast<int>(data.actions.cols());
+    std::ostringstream what;
+    if (sc.error == "no_jaw") {
+      sc.weights.assign(a, 1.0f);
+      std::string dims;
+      for (int j : train.jaw_dims)
+        if (j >= 0 && j < a) {
+          sc.weights[j] = 0.0f;
+          dims += (dims.empty() ? "" : " ") + std::to_string(j);
+        }
+      what << "squared L2 in normalised action units without the jaw dimension(s) "
+           << (dims.empty() ? "(none: the task has no jaw)" : dims);
+    } else if (sc.error == "spread") {
+      // Each dimension divided by its variance on D, so each counts by its own spread.
+      sc.weights.assign(a, 1.0f);
+      const auto clean = data.actions.topRows(n_clean);
+      for (int j = 0; j < a; ++j) {
+        const double mean = clean.col(j).cast<double>().mean();
+        const double var = (clean.col(j).cast<double>().array() - mean).square().mean();
+        sc.weights[j] = static_cast<float>(var > 1e-12 ? 1.0 / var : 0.0);
+      }
+      what << "squared error in normalised action units, each dimension divided by its variance on D";
+    } else {
+      what << "squared L2 in normalised action units";
+    }
+    if (sc.samples > 1) what << "; the median over " << sc.samples << " policy samples";
+    what << (sc.deterministic ? "; sampled by DDIM (eta = 0) from x_T = 0, deterministic"
+                              : "; sampled by DDPM as in evaluation");
+    sc.describe = what.str();
+    return sc;
+  }
+
+  // δ of every row into `errors`; each dimension's squared error (unweighted, the mean over the
+  // samples) into `squared`. Draws from `rng` only when sampling by DDPM.
+  void score(DiffusionModel& model, const MatRM& inputs, const MatRM& actions, Rng& rng, MatRM& predicted,
+             std::vector<double>& errors, MatRM& squared, std::vector<double>& per_sample) const {
+    const Eigen::Index rows = inputs.rows();
+    squared.setZero(rows, actions.cols());
+    if (samples > 1) per_sample.assign(static_cast<size_t>(rows) * samples, 0.0);
+    errors.resize(rows);
+    for (int k = 0; k < samples; ++k) {
+      if (deterministic) model.sample_deterministic(inputs, predicted, /*use_ema=*/true);
+      else model.sample(inputs, predicted, rng, /*use_ema=*/true);
+      if (!predicted.allFinite()) return;  // the caller sees it through `predicted`
+      const MatRM diff = (predicted - actions).array().square().matrix();
+      squared += diff / static_cast<float>(samples);
+      std::vector<double>& out = samples > 1 ? per_sample : errors;
+      const size_t offset = samples > 1 ? static_cast<size_t>(k) * rows : 0;
+      if (weights.empty() && samples == 1) {
+        action_errors(predicted, actions, errors);  // the paper's δ, computed as it always was
+      } else {
+        for (Eigen::Index i = 0; i < rows; ++i) {
+          double d = 0;
+          for (Eigen::Index j = 0; j < actions.cols(); ++j)
+            d += static_cast<double>(weights.empty() ? 1.0f : weights[j]) * diff(i, j);
+          out[offset + i] = d;
+        }
+      }
+    }
+    if (samples > 1) {
+      std::vector<double> column(samples);
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        for (int k = 0; k < samples; ++k) column[k] = per_sample[static_cast<size_t>(k) * rows + i];
+        std::sort(column.begin(), column.end());
+        errors[i] = samples % 2 ? column[samples / 2] : 0.5 * (column[samples / 2 - 1] + column[samples / 2]);
+      }
+    }
+  }
+};
+
 // What stage 2 works on: the normalised mix (D first, then D̃) and the filter's choices.
 struct Stage2 {
   const NormalizedDataset& data;
@@ -135,6 +239,11 @@ struct Stage2 {
   int n_clean;
   CheckpointPolicy* checkpoints;  // success along training (TrainOptions::checkpoints)
   int resumed;                    // the step a snapshot resumed the run after (0: none)
+  Scorer scorer;
+  // Per row of the mix, for the diagnosis: its step within its episode and what the expert did.
+  std::vector<int> row_step;
+  std::vector<uint8_t> row_event;
+  int horizon = 1;
   int rows() const { return static_cast<int>(data.inputs.rows()); }
   bool droppable(int row) const { return filter.filter_clean || row >= n_clean; }
   int stage1_steps() const { return profile.integer_option(dsp::dsp_section(), "stage1_steps"); }
@@ -189,10 +298,12 @@ void stage2_nothing_to_filter(DiffusionModel& model, const Stage2& st, DspRun& r
 // The pass: fills `keep` (over the mix), the filter-log row and the stage-2 tallies. False when
 // stage 2 has nothing to train (the scores are non-finite, or the filter keeps nothing).
 bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, TrainOutcome& outcome,
-                   std::vector<uint8_t>& keep) {
+                   std::vector<uint8_t>& keep, FilterDiagnosis& diagnosis) {
   const int first = st.filter.filter_clean ? 0 : st.n_clean;  // the scored rows are [first, rows)
-  MatRM predicted;
-  model.sample(rows_of(st.data.inputs, first, st.rows()), predicted, score_rng, /*use_ema=*/true);
+  MatRM predicted, squared;
+  std::vector<double> errors, scratch, per_sample;
+  st.scorer.score(model, rows_of(st.data.inputs, first, st.rows()), rows_of(st.data.actions, first, st.rows()),
+                  score_rng, predicted, errors, squared, per_sample);
   if (fault_step("dsp.actions") == 1) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
   if (!predicted.allFinite()) {  // the frozen stage-1 policy samples NaN/Inf: nothing to filter with
     outcome.diverged = true;
@@ -200,8 +311,6 @@ bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Trai
     outcome.divergence_cause = "non-finite sampled actions in the offline scoring pass";
     return false;
   }
-  std::vector<double> errors, scratch;
-  action_errors(predicted, rows_of(st.data.actions, first, st.rows()), errors);
   const std::vector<uint8_t> droppable(errors.size(), 1);
   std::vector<float> weights;
   const FilterDecision d = filter_samples(st.threshold, errors, droppable, weights, scratch);
@@ -210,10 +319,14 @@ bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Trai
   outcome.stage2.threshold_sum = d.gamma;
   outcome.stage2.threshold_count = 1;
   keep.assign(st.rows(), 1);
+  diagnosis.add_threshold(d.gamma);
   for (int i = first; i < st.rows(); ++i) {
     keep[i] = weights[i - first] > 0 ? 1 : 0;
     window.add(!keep[i], st.data.perturbed[i], i < st.n_clean);
+    diagnosis.add({errors[i - first], true, !keep[i], i < st.n_clean, st.data.perturbed[i] != 0, st.row_step[i],
+                   st.row_event[i], squared.data() + static_cast<size_t>(i - first) * squared.cols()});
   }
+  diagnosis.close(0);
   for (int i = 0; i < st.rows(); ++i) tally(outcome.stage2, keep[i], i >= st.n_clean);
   outcome.final_filter = window.close(0);
   outcome.filter_log.push_back(outcome.final_filter);
@@ -232,7 +345,9 @@ bool score_offline(DiffusionModel& model, const Stage2& st, Rng& score_rng, Trai
 
 void stage2_offline(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
   // A run resumed inside stage 2 has had its pass: the snapshot holds its keep mask, log row and tallies.
-  if (run.progress.keep.empty() && !score_offline(model, st, run.score_rng, outcome, run.progress.keep)) return;
+  if (run.progress.keep.empty() &&
+      !score_offline(model, st, run.score_rng, outcome, run.progress.keep, run.progress.diagnosis))
+    return;
   const std::vector<uint8_t>& keep = run.progress.keep;
   const int kept_rows = static_cast<int>(std::count(keep.begin(), keep.end(), uint8_t{1}));
   MatRM kept_inputs(kept_rows, st.data.inputs.cols()), kept_actions(kept_rows, st.data.actions.cols());
@@ -254,17 +369,18 @@ void stage2_offline(DiffusionModel& model, const Stage2& st, DspRun& run, TrainO
 void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOutcome& outcome) {
   const int batch = st.profile.batch_size;
   BatchSampler sampler(st.data.inputs, st.data.actions, st.data.perturbed, st.data.from_perturbed, batch);
-  MatRM predicted(batch, st.data.actions.cols());
-  std::vector<double> errors, scratch;
+  MatRM predicted(batch, st.data.actions.cols()), squared;
+  std::vector<double> errors, scratch, per_sample;
   std::vector<float> weights(batch);
   std::vector<uint8_t> droppable(batch);
   FilterWindow& window = run.progress.window;
+  FilterDiagnosis& diagnosis = run.progress.diagnosis;
   Rng& train_rng = run.train_rng;
   const int fault_actions = fault_step("dsp.actions");  // test hook (core/fault.hpp); -1 in real runs
   for (int s = st.stage2_done() - st.stage1_end(); s < st.stage2_steps(); ++s) {
     const int step = st.stage1_steps() + s + 1;
     sampler.draw(train_rng);
-    model.sample(sampler.inputs(), predicted, run.score_rng, /*use_ema=*/true);
+    st.scorer.score(model, sampler.inputs(), sampler.actions(), run.score_rng, predicted, errors, squared, per_sample);
     if (s + 1 == fault_actions) predicted(0, 0) = std::numeric_limits<float>::quiet_NaN();
     if (!predicted.allFinite()) {  // the scoring policy diverged: its errors (and γ) mean nothing
       outcome.diverged = true;
@@ -272,15 +388,19 @@ void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
       outcome.divergence_cause = "non-finite sampled actions in stage-2 scoring";
       return;
     }
-    action_errors(predicted, sampler.actions(), errors);
     for (int b = 0; b < batch; ++b) droppable[b] = st.filter.filter_clean || sampler.from_perturbed(b);
     const FilterDecision d = filter_samples(st.threshold, errors, droppable, weights, scratch);
     window.add_threshold(d.gamma);
+    diagnosis.add_threshold(d.gamma);
     outcome.stage2.threshold_sum += d.gamma;
     ++outcome.stage2.threshold_count;
     for (int b = 0; b < batch; ++b) {
       if (droppable[b]) window.add(weights[b] == 0, sampler.perturbed()[b], !sampler.from_perturbed(b));
       tally(outcome.stage2, weights[b] > 0, sampler.from_perturbed(b));
+      const int row = sampler.source_row(b);
+      diagnosis.add({errors[b], droppable[b] != 0, droppable[b] && weights[b] == 0, !sampler.from_perturbed(b),
+                     sampler.perturbed()[b] != 0, st.row_step[row], st.row_event[row],
+                     squared.data() + static_cast<size_t>(b) * squared.cols()});
     }
     const float loss = model.train_step(sampler.inputs(), sampler.actions(), weights.data(), train_rng);
     outcome.final_loss = loss;
@@ -290,6 +410,7 @@ void stage2_online(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
     if ((s + 1) % st.log_every() == 0 || s + 1 == st.stage2_steps() || stop) {
       outcome.final_filter = window.close(s + 1);
       outcome.filter_log.push_back(outcome.final_filter);
+      diagnosis.close(s + 1);
     }
     if (stop) return;
     if (st.checkpoints) st.checkpoints->save(step);  // after the window is closed: the step is complete
@@ -322,6 +443,28 @@ void stage2_oracle(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOu
   }
 }
 
+// Each row's step within its episode (rows of an episode are consecutive, in order), its expert
+// event (unknown when the data has none), and the horizon the steps lie in.
+void describe_rows(const Dataset& mix, const TrainOptions& train, Stage2& st) {
+  st.row_step.assign(mix.size(), 0);
+  st.row_event = mix.expert_event.empty() ? std::vector<uint8_t>(mix.size(), kEventUnknown) : mix.expert_event;
+  int longest = 0;
+  for (int i = 0; i < mix.size(); ++i) {
+    st.row_step[i] = i > 0 && mix.episode[i] == mix.episode[i - 1] ? st.row_step[i - 1] + 1 : 0;
+    longest = std::max(longest, st.row_step[i] + 1);
+  }
+  st.horizon = std::max(train.horizon, longest);
+}
+
+// Which data the normalisers are fitted on ([method.dsp] normalizer): D ∪ D̃ (null: the mix
+// itself) or D alone.
+const Dataset* normalizer_fit_set(const Profile& profile, const Dataset& clean, TrainOutcome& outcome) {
+  const bool on_clean = profile.choice_option(dsp::dsp_section(), "normalizer") == "clean";
+  outcome.options.emplace_back("dsp.normalizer", on_clean ? "fitted on D (stage 1's data) and kept for stage 2"
+                                                          : "fitted on D and D~ before stage 1");
+  return on_clean ? &clean : nullptr;
+}
+
 class DiffusionStabilizer : public Method {
  public:
   explicit DiffusionStabilizer(bool oracle_filter = false) : oracle_filter_(oracle_filter) {}
@@ -333,9 +476,14 @@ class DiffusionStabilizer : public Method {
     DSP_DEMAND(filter.mode == "online" || filter.mode == "offline",
                "unknown mode '" << filter.mode << "' (known: online, offline)");
     const thresholds::ThresholdEntry& threshold = thresholds::find_threshold(filter.threshold);
-    DiffusionTraining t(clean.concatenated(perturbed), profile, filter, rng, outcome);
+    const Dataset mix = clean.concatenated(perturbed);
+    const Dataset* fit_on = normalizer_fit_set(profile, clean, outcome);
+    DiffusionTraining t(mix, profile, filter, rng, outcome, fit_on);
     DspRun run(t, filter, rng, outcome);
-    const Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints, run.resumed};
+    Stage2 st{t.data, profile, filter, threshold, clean.size(), &t.checkpoints, run.resumed,
+              Scorer::of(profile, filter, t.data, clean.size()), {}, {}, 1};
+    describe_rows(mix, filter, st);
+    run.progress.diagnosis.start(mix.act_dim(), st.horizon);
     outcome.options.emplace_back("dsp.threshold", filter.threshold);
     outcome.options.emplace_back("dsp.mode", filter.mode);
     outcome.options.emplace_back("dsp.filter_clean", filter.filter_clean ? "true" : "false");
@@ -343,7 +491,7 @@ class DiffusionStabilizer : public Method {
     outcome.options.emplace_back("dsp.gamma_over", filter.mode == "offline"
                                                        ? (filter.filter_clean ? "D and D~, scored once" : "D~, scored once")
                                                        : "the whole mixed batch");
-    outcome.options.emplace_back("dsp.error", "squared L2 in normalised action units");
+    outcome.options.emplace_back("dsp.error", st.scorer.describe);
     outcome.has_filter = true;
 
     DiffusionModel& model = *t.model;
@@ -351,6 +499,8 @@ class DiffusionStabilizer : public Method {
     if (perturbed.size() == 0 && !filter.filter_clean) stage2_nothing_to_filter(model, st, run, outcome);
     else if (filter.mode == "offline") stage2_offline(model, st, run, outcome);
     else stage2_online(model, st, run, outcome);
+    if (!run.progress.diagnosis.empty())
+      outcome.logs.push_back({kDiagnosisSuffix, "filter_diagnosis", run.progress.diagnosis.csv()});
     return t.policy();
   }
 
@@ -360,11 +510,12 @@ class DiffusionStabilizer : public Method {
   std::unique_ptr<Policy> train_with_oracle_filter(const Dataset& clean, const Dataset& perturbed, const Profile& profile,
                                                    const TrainOptions& options, Rng& rng, TrainOutcome& outcome) {
     DSP_DEMAND(clean.size() > 0, "dsp_oracle: stage 1 needs clean demonstrations (--clean must be positive)");
-    DiffusionTraining t(clean.concatenated(perturbed), profile, options, rng, outcome);
+    const Dataset* fit_on = normalizer_fit_set(profile, clean, outcome);
+    DiffusionTraining t(clean.concatenated(perturbed), profile, options, rng, outcome, fit_on);
     DspRun run(t, options, rng, outcome);
     // Stage 2 scores nothing: the threshold is unused.
     const Stage2 st{t.data, profile, options, thresholds::find_threshold("mean"), clean.size(), &t.checkpoints,
-                    run.resumed};
+                    run.resumed, Scorer{}, {}, {}, 1};
     outcome.options.emplace_back("dsp.filter", "oracle (the transitions labelled perturbed); not the paper's");
     if (train_stage1(*t.model, st, run, outcome)) stage2_oracle(*t.model, st, run, outcome);
     return t.policy();

@@ -55,6 +55,7 @@ class BiWaypointOracle {
     if (done) ++next_;  // finished after producing this action
     return a;
   }
+  int next() const { return static_cast<int>(next_); }
 
  private:
   std::vector<BiWaypoint> waypoints_;
@@ -84,6 +85,7 @@ class BiExpert : public Expert {
     return a;
   }
   bool deviating() const override { return deviating_; }
+  int waypoint() const override { return variant_.next(); }
 
  private:
   const BiPsmEnv& env_;

@@ -33,6 +33,13 @@ struct TaskSpec {
   std::vector<PerturbationType> perturbations;
 
   int policy_input_dim() const { return obs_dim + goal_dim; }
+  // The action dimensions that command a jaw, which acts by its sign: a PSM's action is
+  // (dx, dy, dz, rotation, jaw), a Bi-PSM's PSM1's then PSM2's; an ECM has no jaw.
+  std::vector<int> jaw_dims() const {
+    if (arm == "PSM") return {4};
+    if (arm == "Bi-PSM") return {4, 9};
+    return {};
+  }
 };
 
 struct StepResult {
@@ -53,6 +60,10 @@ class Expert {
   // True from the first step at which this variant's actions deviate from the clean
   // expert's: the ground-truth label for trajectory-level perturbations.
   virtual bool deviating() const = 0;
+  // The waypoint the next action heads for (its index in the variant's list), or -1 for an
+  // expert without waypoints. A change from one step to the next is a waypoint switch, where
+  // the expert's action changes direction (the filter diagnosis classifies its drops by it).
+  virtual int waypoint() const { return -1; }
 };
 
 class Env {

@@ -63,6 +63,7 @@ class NeedleReachExpert : public Expert {
   }
 
   bool deviating() const override { return deviating_; }
+  int waypoint() const override { return static_cast<int>(current_); }
 
  private:
   const NeedleReachEnv& env_;

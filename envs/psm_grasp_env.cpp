@@ -49,6 +49,7 @@ class WaypointOracle {
     if (done) ++next_;  // finished after producing this action
     return a;
   }
+  int next() const { return static_cast<int>(next_); }
 
  private:
   std::vector<GraspWaypoint> waypoints_;
@@ -74,6 +75,7 @@ class GraspExpert : public Expert {
     return a;
   }
   bool deviating() const override { return deviating_; }
+  int waypoint() const override { return variant_.next(); }
 
  private:
   const PsmGraspEnv& env_;

@@ -238,6 +238,31 @@ TEST(Hardening, ADamagedOrMissingFilterLogRecomputesItsCell) {
   }
 }
 
+// The filter diagnosis (dsp/filter_diagnosis.hpp) is part of a DSP cell's unit too: the row lists
+// it in method_logs, and a cell whose diagnosis is gone is recomputed, to the same bytes.
+TEST(Hardening, ADspCellsDiagnosisIsPartOfItsUnit) {
+  const std::string dir = temp_dir("diagnosis");
+  const std::vector<std::string> sweep = {"sweep", "--grid", kTiny, "--profile", "smoke", "--only", "small",
+                                          "--results", dir, "--jobs", "2", "--quiet"};
+  CommandResult r = run_dspbench_argv(sweep);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::vector<std::string> diagnoses;
+  for (const auto& e : fs::directory_iterator(dir + "/cells"))
+    if (e.path().string().size() > 14 && e.path().string().substr(e.path().string().size() - 14) == ".diagnosis.csv")
+      diagnoses.push_back(e.path().string());
+  ASSERT_EQ(diagnoses.size(), 2u);  // the DSP cell, two seeds
+  const std::string row_file = diagnoses[0].substr(0, diagnoses[0].size() - 14) + ".csv";
+  EXPECT_TRUE(contains(read_file(row_file), ".diagnosis.csv=filter_diagnosis")) << read_file(row_file);
+  const std::string text = file_format::read_sealed(diagnoses[0], "filter_diagnosis");
+  EXPECT_EQ(text.rfind("step,section,key,value\n", 0), 0u) << text.substr(0, 80);
+  EXPECT_TRUE(contains(text, ",summary,auroc,")) << text.substr(0, 200);
+  fs::remove(diagnoses[0]);
+  r = run_dspbench_argv(sweep);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(contains(r.out, "4 cells: 3 cached, 1 computed, 0 failed, 0 skipped, 1 corrupt files recomputed")) << r.out;
+  EXPECT_EQ(file_format::read_sealed(diagnoses[0], "filter_diagnosis"), text);
+}
+
 // Item 11: --out is checked before any work, never replaces a file a dspbench run did not write
 // (nor the run's own --dataset) unless --force, and a dead writer's temporary is cleaned up.
 TEST(Hardening, OutIsCheckedBeforeTheWorkAndReplacesOnlyItsOwnKind) {

@@ -100,15 +100,17 @@ TEST(Files, EveryCsvASweepAndItsPageWriteIsPlainWithItsHeaderOnLine1) {
   ASSERT_EQ(page.exit_code, 0) << page.out;
   expect_plain_csvs(dir, {"results.csv", "artefacts/small.csv", "artefacts/curves.csv", "artefacts/curves.data.csv",
                           "tables/small.csv", "report/tables/baselines.csv", "report/tables/mixes.csv"});
-  // A cell's cache file and its filter log are plain too.
-  int cells = 0, filter_logs = 0;
+  // A cell's cache file, its filter log and its filter diagnosis are plain too.
+  int cells = 0, filter_logs = 0, diagnoses = 0;
   for (const auto& e : fs::directory_iterator(dir + "/cells")) {
     const std::string name = e.path().filename().string();
-    cells += name.ends_with(".csv") && !name.ends_with(".filter.csv");
+    cells += name.ends_with(".csv") && !name.ends_with(".filter.csv") && !name.ends_with(".diagnosis.csv");
     filter_logs += name.ends_with(".filter.csv");
+    diagnoses += name.ends_with(".diagnosis.csv");
   }
   EXPECT_EQ(cells, 6);
   EXPECT_GE(filter_logs, 1);
+  EXPECT_EQ(diagnoses, filter_logs);
 }
 
 TEST(Install, AnInstalledSuiteRunsASmokeSweepFromAnotherDirectory) {

@@ -58,7 +58,8 @@ TEST(Profile, DescribeIsStable) {
   EXPECT_EQ(describe_profile(p).front().second, "quick");
 }
 
-// results.csv keeps the columns it has always had, in their order, now filled from the sections.
+// results.csv keeps the columns it has always had, in their order, now filled from the sections;
+// the paper's open readings (issue 29) follow them.
 TEST(Profile, ResultsColumnsKeepTheirNamesAndOrder) {
   std::vector<std::string> keys;
   for (const auto& kv : describe_profile(load_profile("nightly")))
@@ -68,7 +69,9 @@ TEST(Profile, ResultsColumnsKeepTheirNamesAndOrder) {
                       "profile.dp_steps", "profile.dsp_stage1_steps", "profile.dsp_stage2_steps",
                       "profile.filter_log_every", "profile.perturb_share", "profile.hidden_dim", "profile.emb_dim",
                       "profile.schedule", "profile.ema_rate", "profile.bc_lr", "profile.input_range_floor",
-                      "profile.input_clip", "profile.eval_every", "profile.curve_stop_flat", "profile.action_noise"}));
+                      "profile.input_clip", "profile.eval_every", "profile.curve_stop_flat", "profile.action_noise",
+                      "profile.perturbed_kept", "profile.temperature", "profile.dsp_error", "profile.dsp_error_samples",
+                      "profile.dsp_score_sampler", "profile.dsp_normalizer"}));
 }
 
 TEST(Profile, MethodSectionErrorsNameFileLineAndKey) {

@@ -21,7 +21,9 @@ const MethodSection kFast{"fast",
                            {"log_every", "fast_log_every", true, 10, 1, 1000},
                            {"lr", "fast_lr", false, 1e-3, 0, 1, MethodOption::Group::optimiser}},
                           &at_most_ten_rows};
-const MethodSection kSlow{"slow", {{"steps", "slow_steps", true, 5, 1, 50}}};
+const MethodSection kSlow{"slow",
+                          {{"steps", "slow_steps", true, 5, 1, 50},
+                           {"error", "slow_error", true, 0, 0, 0, MethodOption::Group::reading, {"all", "no_jaw"}}}};
 const MethodSections kSections = {&kFast, &kSlow};
 
 Profile parse(const std::string& text, const std::string& source) { return parse_profile(text, source, kSections); }
@@ -125,7 +127,7 @@ TEST(ProfileMethodSections, UnknownSectionsAndKeysAreNamed) {
   EXPECT_EQ(error_of("name = \"x\"\n[method.fats]\nsteps = 3\n"),
             "bad.toml:2: [method.fats]: unknown method section 'fats'; did you mean 'fast'? (known: fast, slow)");
   EXPECT_EQ(error_of("[method.slow]\nsteps = 3\nstpes = 4\n"),
-            "bad.toml:3: unknown key 'stpes' in [method.slow] (known: steps)");
+            "bad.toml:3: unknown key 'stpes' in [method.slow] (known: steps, error)");
   EXPECT_EQ(error_of("method = 3\n"), "bad.toml:1: 'method' must hold tables such as [method.dsp], got an integer");
   EXPECT_EQ(error_of("[method]\nfast = 3\n"), "bad.toml:2: 'method.fast' must be a table, got an integer");
   // A key that is an option's results column is a profile from before the sections: say where it went.
@@ -133,6 +135,45 @@ TEST(ProfileMethodSections, UnknownSectionsAndKeysAreNamed) {
   EXPECT_EQ(error_of("[method.fast]\nsteps = 1000\nlog_every = 1\n"), "bad.toml:1: [method.fast] 'steps' / 'log_every' over 10");
   // The same method-section names under other readers' sections fail where they are.
   EXPECT_THROW(parse_profile("[method.fast]\n", "x.toml", {}), Error);
+}
+
+// A choice option (a reading the paper leaves open): a string among its names, shown by name.
+TEST(ProfileMethodSections, ChoiceOptionsAreNamesCheckedWhereTheyAre) {
+  const Profile d = parse("", "default.toml");
+  EXPECT_EQ(d.choice_option(kSlow, "error"), "all");  // the first name is the default
+  const Profile p = parse("[method.slow]\nerror = \"no_jaw\"\n", "ok.toml");
+  EXPECT_EQ(p.choice_option(kSlow, "error"), "no_jaw");
+  bool shown = false;
+  for (const auto& kv : p.describe(kSections)) shown = shown || (kv.first == "profile.slow_error" && kv.second == "no_jaw");
+  EXPECT_TRUE(shown);
+  EXPECT_EQ(error_of("[method.slow]\nerror = \"jawless\"\n"),
+            "bad.toml:2: [method.slow] 'error' must be one of all, no_jaw, got 'jawless'");
+  EXPECT_EQ(error_of("[method.slow]\nerror = 1\n"),
+            "bad.toml:2: [method.slow] 'error' must be one of all, no_jaw (a string), got an integer");
+  Profile q = d;
+  q.set_choice(kSlow, "error", "no_jaw");
+  EXPECT_EQ(q.choice_option(kSlow, "error"), "no_jaw");
+  EXPECT_THROW(q.set_choice(kSlow, "error", "spread"), Error);
+  EXPECT_THROW(q.choice_option(kSlow, "steps"), Error);  // not a choice
+}
+
+// The readings of the data and the sampler: which D̃ episodes are kept, the sampling temperature.
+TEST(Profile, ReadingsOfDataAndSampler) {
+  const Profile d = parse("", "default.toml");
+  EXPECT_EQ(d.perturbed_kept, "all");
+  EXPECT_EQ(d.temperature, 1.0);
+  const Profile p = parse("perturbed_kept = \"successful\"\ntemperature = 0.5\n", "ok.toml");
+  EXPECT_EQ(p.perturbed_kept, "successful");
+  EXPECT_EQ(p.temperature, 0.5);
+  EXPECT_EQ(error_of("perturbed_kept = \"succeeded\"\n"),
+            "bad.toml:1: 'perturbed_kept' must be 'all' or 'successful', got 'succeeded'");
+  EXPECT_EQ(error_of("temperature = -1\n"), "bad.toml:1: 'temperature' must be in [0, 10], got -1");
+  // Reading columns come last, after every column results had before them.
+  const auto keys = p.describe(kSections);
+  ASSERT_GE(keys.size(), 3u);
+  EXPECT_EQ(keys[keys.size() - 3].first, "profile.perturbed_kept");
+  EXPECT_EQ(keys[keys.size() - 2].first, "profile.temperature");
+  EXPECT_EQ(keys.back().first, "profile.slow_error");
 }
 
 // Options sit at their results columns: schedule ones after batch_size, optimiser ones after ema_rate.
@@ -151,7 +192,7 @@ TEST(ProfileMethodSections, DescribeGivesEveryOptionItsColumn) {
       EXPECT_EQ(kv.second, "9");
     }
   }
-  EXPECT_EQ(p.describe({}).size(), keys.size() - 4);
+  EXPECT_EQ(p.describe({}).size(), keys.size() - 5);
 }
 
 }  // namespace

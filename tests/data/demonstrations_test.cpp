@@ -82,6 +82,82 @@ TEST(Demonstrations, IndependentOfThreadCount) {
   EXPECT_EQ(one.perturbed.perturbed, two.perturbed.perturbed);
 }
 
+// perturbed_kept = "successful" (SurRoL's generator's rule): under action-level noise D̃ keeps the
+// first Ñ attempts that succeed at some step, the same for any thread count; trajectory-level
+// D̃ is kept whole, and the selection says so.
+TEST(Demonstrations, ASuccessFilteredPerturbedSetKeepsOnlyEpisodesThatSucceed) {
+  DemoOptions o;
+  o.task = "NeedlePick";
+  o.clean_episodes = 1;
+  o.perturbed_episodes = 6;
+  o.noise = "gaussian";
+  o.seed = 1;
+  const DemoSet all = generate_demonstrations(o);
+  EXPECT_EQ(all.perturbed_selection, "all");
+  EXPECT_EQ(all.perturbed_attempts, 6);
+  o.perturbed_kept = "successful";
+  const DemoSet kept = generate_demonstrations(o);
+  o.threads = 2;
+  const DemoSet kept2 = generate_demonstrations(o);
+  EXPECT_EQ(kept.perturbed.inputs, kept2.perturbed.inputs);
+  EXPECT_EQ(kept.perturbed.actions, kept2.perturbed.actions);
+  EXPECT_EQ(kept.perturbed.episodes, 6);
+  EXPECT_EQ(kept.perturbed_selection, "successful at some step");
+  // Under executed Gaussian noise most NeedlePick episodes time out, so more attempts are needed.
+  EXPECT_GT(kept.perturbed_attempts, 6);
+  EXPECT_LT(all.perturbed_success_rate, 1.0);
+  // Kept by success at some step; the final-step rate is what the row reports.
+  EXPECT_GT(kept.perturbed_success_rate, all.perturbed_success_rate);
+  // Attempt k uses D̃'s scene k: an episode that succeeds in `all` is kept as it was.
+  for (int e = 0; e < all.perturbed.episodes; ++e) {
+    if (!all.perturbed_final_success[e]) continue;
+    EXPECT_EQ(all.perturbed.inputs.row(e * 50), kept.perturbed.inputs.row(0));  // the first success, first
+    break;
+  }
+  o.noise = "type2";  // didnt_grasp never succeeds: kept whole
+  o.threads = 1;
+  const DemoSet traj = generate_demonstrations(o);
+  EXPECT_EQ(traj.perturbed.episodes, 6);
+  EXPECT_EQ(traj.perturbed_attempts, 6);
+  EXPECT_EQ(traj.perturbed_selection, "all (trajectory-level: kept whole)");
+  o.noise = "gaussian";
+  o.perturbed_kept = "some";
+  EXPECT_EQ(testing::error_text([&] { generate_demonstrations(o); }),
+            "perturbed_kept must be 'all' or 'successful', got 'some'");
+}
+
+// Every generated transition says what the expert did there: NeedlePick's expert closes its jaw
+// once per episode (at a waypoint switch) and switches waypoints a few times.
+TEST(Demonstrations, TransitionsRecordTheExpertsJawChangesAndWaypointSwitches) {
+  DemoOptions o;
+  o.task = "NeedlePick";
+  o.clean_episodes = 3;
+  o.seed = 2;
+  const DemoSet d = generate_demonstrations(o);
+  ASSERT_EQ(d.clean.expert_event.size(), static_cast<size_t>(d.clean.size()));
+  for (int e = 0; e < 3; ++e) {
+    int jaw = 0, switches = 0;
+    for (int i = 0; i < d.clean.size(); ++i) {
+      if (d.clean.episode[i] != e) continue;
+      jaw += (d.clean.expert_event[i] & kJawChange) ? 1 : 0;
+      switches += (d.clean.expert_event[i] & kWaypointSwitch) ? 1 : 0;
+      if (d.clean.expert_event[i] & kJawChange) {
+        EXPECT_TRUE(d.clean.expert_event[i] & kWaypointSwitch);  // the jaw changes where a waypoint starts
+        EXPECT_LT(d.clean.actions(i, 4), 0.0f);                   // and closes
+        EXPECT_GT(d.clean.actions(i - 1, 4), 0.0f);
+      }
+    }
+    EXPECT_EQ(jaw, 1) << "episode " << e;
+    EXPECT_GE(switches, 2) << "episode " << e;
+  }
+  // A concatenation with a set that has no events marks those rows unknown.
+  Dataset bare = d.clean;
+  bare.expert_event.clear();
+  const Dataset mix = d.clean.concatenated(bare);
+  EXPECT_EQ(mix.expert_event.back(), kEventUnknown);
+  EXPECT_EQ(mix.expert_event.front(), d.clean.expert_event.front());
+}
+
 TEST(Demonstrations, EvaluationSeedsAreDisjointFromDemonstrationSeeds) {
   std::set<uint64_t> demo;
   for (uint64_t i = 0; i < 2000; ++i) {

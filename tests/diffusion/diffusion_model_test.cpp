@@ -191,6 +191,20 @@ TEST(DiffusionModel, FitsADeterministicPolicy) {
   model.sample(obs.topRows(1), one, sample_rng, false);
   EXPECT_EQ(one.rows(), 1);
   EXPECT_LT((one - target.topRows(1)).cwiseAbs().maxCoeff(), 0.5f);
+
+  // The deterministic sampler (DDIM, η = 0, from x_T = 0): one action per observation, the same
+  // at every call and for any batch it is part of, and as close to the target as a DDPM sample.
+  MatRM det, again, first_row;
+  model.sample_deterministic(obs, det);
+  model.sample_deterministic(obs, again);
+  model.sample_deterministic(obs.topRows(1), first_row);
+  EXPECT_EQ(det, again);
+  EXPECT_EQ(first_row.row(0), det.row(0));
+  EXPECT_LE(det.cwiseAbs().maxCoeff(), 1.0f);
+  const double det_err = (det - target).cwiseAbs().mean();
+  std::printf("fit: deterministic sample MAE %.4f\n", det_err);
+  EXPECT_LT(det_err, 0.3 * baseline);
+  EXPECT_NE(det, sampled);
 }
 
 TEST(DiffusionModel, SamplingUsesEmaWeightsAndSupportsAllModes) {

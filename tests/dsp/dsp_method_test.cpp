@@ -184,5 +184,89 @@ TEST(DspMethod, TheOracleFilterDropsExactlyTheLabelledSamplesOfThePerturbedSet) 
   }
 }
 
+// The readings of δ (issue 29). D̃'s perturbed samples differ from the clean action only on the jaw
+// dimension (5 here): the paper's δ over every dimension finds them, δ without the jaw cannot;
+// the median over K samples and the deterministic DDIM sample score them too. Each reading is
+// named in the row's options, and every DSP run leaves a diagnosis beside its row.
+TEST(DspMethod, TheReadingsOfTheErrorScoreWhatTheyClaim) {
+  Rng data_rng(21);
+  const Dataset clean = constant_actions(96, 0.0f, false, data_rng);
+  Dataset perturbed = constant_actions(96, 0.0f, true, data_rng);
+  for (int i = 0; i < 96; ++i) {
+    perturbed.perturbed[i] = i % 3 == 0;
+    if (perturbed.perturbed[i]) perturbed.actions(i, 5) = 1.0f;  // a wrong jaw only
+  }
+  TrainOptions options;
+  options.mode = "offline";
+  options.jaw_dims = {5};
+  options.horizon = 96;
+  auto run = [&](const std::string& error, int samples, const std::string& sampler) {
+    Profile profile = load_profile("smoke");
+    profile.set_option(dsp::dsp_section(), "stage1_steps", 400);
+    profile.set_option(dsp::dsp_section(), "stage2_steps", 5);
+    profile.set_choice(dsp::dsp_section(), "error", error);
+    profile.set_option(dsp::dsp_section(), "error_samples", samples);
+    profile.set_choice(dsp::dsp_section(), "score_sampler", sampler);
+    Rng rng(3);
+    TrainOutcome outcome;
+    make_dsp_method()->train(clean, perturbed, profile, options, rng, outcome);
+    EXPECT_FALSE(outcome.diverged);
+    return outcome;
+  };
+  const TrainOutcome all = run("all", 1, "ddpm");
+  const TrainOutcome no_jaw = run("no_jaw", 1, "ddpm");
+  const TrainOutcome median = run("all", 3, "ddpm");
+  const TrainOutcome ddim = run("all", 1, "ddim");
+  EXPECT_GT(all.final_filter.recall, 0.9);
+  EXPECT_LT(no_jaw.final_filter.recall, 0.6);  // blind to the jaw: about as good as chance
+  EXPECT_GT(median.final_filter.recall, 0.9);
+  EXPECT_GT(ddim.final_filter.recall, 0.9);
+  EXPECT_TRUE(has_option(all, "dsp.error", "squared L2 in normalised action units; sampled by DDPM"));
+  EXPECT_TRUE(has_option(no_jaw, "dsp.error", "without the jaw dimension(s) 5"));
+  EXPECT_TRUE(has_option(median, "dsp.error", "the median over 3 policy samples"));
+  EXPECT_TRUE(has_option(ddim, "dsp.error", "sampled by DDIM (eta = 0) from x_T = 0, deterministic"));
+  for (const TrainOutcome* o : {&all, &no_jaw, &median, &ddim}) {
+    ASSERT_EQ(o->logs.size(), 1u);
+    EXPECT_EQ(o->logs[0].suffix, ".diagnosis.csv");
+    EXPECT_EQ(o->logs[0].kind, "filter_diagnosis");
+    EXPECT_NE(o->logs[0].body.find("0,summary,auroc,"), std::string::npos);  // the offline pass is window 0
+  }
+  // Each dimension divided by its variance on D: D's jaw never varies here, so it weighs 0.
+  const TrainOutcome spread = run("spread", 1, "ddpm");
+  EXPECT_TRUE(has_option(spread, "dsp.error", "each dimension divided by its variance on D"));
+  EXPECT_LT(spread.final_filter.recall, 0.6);
+}
+
+// The normaliser fitted on D alone (the other reading of "stage 1 using only clean data"): stage
+// 1 then does not see D̃ at all, so it is the same whatever D̃ is, and the row says so.
+TEST(DspMethod, AStage1NormaliserFittedOnTheCleanSetMakesStage1IndependentOfTheNoise) {
+  Rng data_rng(22);
+  const Dataset clean = constant_actions(64, 0.2f, false, data_rng);
+  const Dataset small_noise = constant_actions(32, 0.3f, true, data_rng);
+  const Dataset large_noise = constant_actions(32, -0.9f, true, data_rng);
+  auto stage1 = [&](const std::string& normalizer, const Dataset& d_tilde) {
+    Profile profile = load_profile("smoke");
+    profile.set_option(dsp::dsp_section(), "stage1_steps", 30);
+    profile.set_option(dsp::dsp_section(), "stage2_steps", 1);
+    profile.set_choice(dsp::dsp_section(), "normalizer", normalizer);
+    Rng rng(5);
+    TrainOutcome outcome;
+    auto policy = make_dsp_method()->train(clean, d_tilde, profile, TrainOptions{}, rng, outcome);
+    MatRM actions;
+    Rng act_rng(7);
+    policy->act(clean.inputs.topRows(8), actions, act_rng);
+    return std::make_pair(actions, outcome);
+  };
+  const auto [clean_a, clean_outcome] = stage1("clean", small_noise);
+  const auto [clean_b, unused_b] = stage1("clean", large_noise);
+  const auto [mix_a, mix_outcome] = stage1("mix", small_noise);
+  const auto [mix_b, unused_d] = stage1("mix", large_noise);
+  // One stage-2 step moves the weights a little; the stage-1 policies differ by D̃ only under "mix".
+  EXPECT_LT((clean_a - clean_b).cwiseAbs().maxCoeff(), 0.05f);
+  EXPECT_GT((mix_a - mix_b).cwiseAbs().maxCoeff(), 0.05f);
+  EXPECT_TRUE(has_option(clean_outcome, "dsp.normalizer", "fitted on D (stage 1's data)"));
+  EXPECT_TRUE(has_option(mix_outcome, "dsp.normalizer", "fitted on D and D~ before stage 1"));
+}
+
 }  // namespace
 }  // namespace dspbench
