@@ -26,5 +26,6 @@ Subcommand add_report(CLI::App& app);
 Subcommand add_stats(CLI::App& app);    // benchmark/cli_stats.cpp
 Subcommand add_compare(CLI::App& app);  // benchmark/cli_stats.cpp
 Subcommand add_page(CLI::App& app);     // benchmark/cli_stats.cpp
+Subcommand add_ab(CLI::App& app);       // benchmark/cli_ab.cpp
 
 }  // namespace dspbench::cli

@@ -31,6 +31,7 @@ int run(int argc, char** argv) {
       add_stats(app),
       add_compare(app),
       add_page(app),
+      add_ab(app),
   };
   try {
     app.parse(argc, argv);

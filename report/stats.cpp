@@ -264,4 +264,61 @@ std::vector<ProfilePoint> performance_profile(const ScoreMatrix& scores,
   return profile;
 }
 
+PermutationTest permutation_test_greater(const std::vector<double>& a, const std::vector<double>& b, Rng& rng,
+                                         std::size_t monte_carlo) {
+  DSP_DEMAND(!a.empty() && !b.empty(), "a permutation test needs runs on both sides, got " << a.size() << " and " << b.size());
+  const std::size_t na = a.size(), n = a.size() + b.size();
+  std::vector<double> pooled(a);
+  pooled.insert(pooled.end(), b.begin(), b.end());
+  double total = 0;
+  for (double x : pooled) total += x;
+  const auto difference = [&](double sum_a) {
+    return sum_a / static_cast<double>(na) - (total - sum_a) / static_cast<double>(n - na);
+  };
+  double observed_a = 0;
+  for (double x : a) observed_a += x;
+  PermutationTest t;
+  t.difference = difference(observed_a);
+  // C(n, na) in floating point (exact for the sizes enumerated).
+  double splits = 1;
+  for (std::size_t k = 1; k <= na; ++k) splits = splits * static_cast<double>(n - na + k) / static_cast<double>(k);
+  t.splits = std::round(splits);
+  t.min_p = 1.0 / t.splits;
+  // A split's difference counts as "at least the observed" within rounding of the sums.
+  const double tolerance = 1e-9 * (1.0 + std::abs(t.difference));
+  if (t.splits <= kMaxExactSplits) {
+    // Every subset of na indices, in lexicographic order.
+    std::vector<std::size_t> pick(na);
+    for (std::size_t k = 0; k < na; ++k) pick[k] = k;
+    double at_least = 0, count = 0;
+    while (true) {
+      double sum = 0;
+      for (std::size_t k : pick) sum += pooled[k];
+      count += 1;
+      at_least += difference(sum) >= t.difference - tolerance ? 1 : 0;
+      std::size_t k = na;
+      while (k > 0 && pick[k - 1] == n - na + k - 1) --k;
+      if (k == 0) break;
+      ++pick[k - 1];
+      for (std::size_t j = k; j < na; ++j) pick[j] = pick[j - 1] + 1;
+    }
+    t.p = at_least / count;
+    return t;
+  }
+  t.exact = false;
+  std::vector<std::size_t> order(n);
+  double at_least = 0;
+  for (std::size_t draw = 0; draw < monte_carlo; ++draw) {
+    for (std::size_t k = 0; k < n; ++k) order[k] = k;
+    double sum = 0;
+    for (std::size_t k = 0; k < na; ++k) {  // a partial Fisher–Yates shuffle: the first na are the split's side a
+      std::swap(order[k], order[k + rng.below(n - k)]);
+      sum += pooled[order[k]];
+    }
+    at_least += difference(sum) >= t.difference - tolerance ? 1 : 0;
+  }
+  t.p = (1 + at_least) / (1 + static_cast<double>(monte_carlo));
+  return t;
+}
+
 }  // namespace dspbench::report

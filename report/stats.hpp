@@ -127,6 +127,25 @@ IntervalEstimate bootstrap_difference_ci(const ScoreMatrix& x, const ScoreMatrix
                                          const Statistic& statistic, Rng& rng,
                                          std::size_t reps = 50000, double confidence = 0.95);
 
+// ---- Two-sample test ------------------------------------------------------------------
+
+// One-sided permutation test of mean(a) − mean(b) > 0: p is the share of the C(n_a + n_b, n_a)
+// ways to split the pooled runs into sides of n_a and n_b whose difference of means is at least
+// the observed one. Exact (every split) up to kMaxExactSplits splits, else `monte_carlo` random
+// splits from `rng` (p = (1 + b) / (1 + draws)). Under "both sides come from one distribution"
+// P(p ≤ α) ≤ α, so "p ≤ α" is a decision rule with a false-alarm rate of at most α; with 3 runs a
+// side the smallest p there is is 1/20.
+struct PermutationTest {
+  double difference = 0;  // mean(a) − mean(b)
+  double p = 1;
+  double min_p = 1;       // the smallest p these sample sizes can give (1 / splits, exact)
+  double splits = 0;      // C(n_a + n_b, n_a)
+  bool exact = true;
+};
+inline constexpr double kMaxExactSplits = 2e6;
+PermutationTest permutation_test_greater(const std::vector<double>& a, const std::vector<double>& b, Rng& rng,
+                                         std::size_t monte_carlo = 200000);
+
 struct ProfilePoint {
   double tau = 0.0;
   IntervalEstimate fraction;  // fraction of entries with score > tau

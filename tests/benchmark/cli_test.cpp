@@ -142,6 +142,26 @@ TEST(Cli, BadInputIsNamedAndWritesNothing) {
   EXPECT_NE(missing.out.find("--method is required"), std::string::npos) << missing.out;
 }
 
+// `dspbench ab`: per setting, the exact permutation test of A above B; bad requests are named.
+TEST(Cli, AbTestsOneMethodAgainstAnotherPerSetting) {
+  const std::string reference = std::string(DSPBENCH_SOURCE_DIR) + "/reference";
+  CommandResult r = run("ab --a " + reference + "/bipsm_long --a-method dsp --b " + reference + "/bipsm_long --b-method dp");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("BiPegTransfer (25,25) gaussian | 3 | 0.71 [0.58, 0.90] | 3 | 0.57 [0.48, 0.62] | +0.13 | 0.200 | 0.050 | not shown"),
+            std::string::npos) << r.out;
+  r = run("ab --a " + reference + " --a-method dsp --b " + reference + " --b-method dp --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto json = nlohmann::json::parse(r.out.substr(r.out.find('[')));
+  ASSERT_EQ(json.size(), 2u);  // NeedlePick and PegTransfer at Gaussian (25,25)
+  EXPECT_EQ(json[0]["a_runs"], 3);
+  r = run("ab --a " + reference + " --a-method dsq --b " + reference + " --b-method dp");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--a: '" + reference + "/results.csv' has no rows of method 'dsq'"), std::string::npos) << r.out;
+  r = run("ab --a " + reference + " --a-method bc --b " + reference + "/bipsm_long --b-method dp");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("no setting (task, N, N~, noise) has runs of both bc in"), std::string::npos) << r.out;
+}
+
 TEST(Cli, ExpertJsonHasTheDocumentedFields) {
   const CommandResult r = run("expert --task NeedleReach --episodes 5 --seed 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;

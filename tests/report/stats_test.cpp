@@ -246,6 +246,39 @@ TEST(StatsBootstrap, PerformanceProfile) {
   EXPECT_GT(profile[1].fraction.high, profile[1].fraction.point);
 }
 
+// The exact permutation test of the verdicts: 3 runs a side have 20 splits, so p moves in steps
+// of 1/20 and cannot go below it; the observed split counts itself.
+TEST(StatsPermutation, ThreeAgainstThreeHasTwentySplits) {
+  Rng rng(1);
+  const PermutationTest all_above = permutation_test_greater({0.9, 0.8, 0.7}, {0.1, 0.2, 0.3}, rng);
+  EXPECT_TRUE(all_above.exact);
+  EXPECT_DOUBLE_EQ(all_above.splits, 20);
+  EXPECT_DOUBLE_EQ(all_above.min_p, 0.05);
+  EXPECT_DOUBLE_EQ(all_above.p, 0.05);
+  EXPECT_NEAR(all_above.difference, 0.6, 1e-12);
+  // The reference set's BiPegTransfer: DSP 0.90, 0.58, 0.64 against Perturbed 0.62, 0.48, 0.62
+  // (reference/README.md): 4 of the 20 splits reach +0.14.
+  const PermutationTest bipsm = permutation_test_greater({0.90, 0.58, 0.64}, {0.62, 0.48, 0.62}, rng);
+  EXPECT_DOUBLE_EQ(bipsm.p, 4.0 / 20.0);
+  // Below: every split is at least as large as the observed smallest one.
+  EXPECT_DOUBLE_EQ(permutation_test_greater({0.1, 0.2, 0.3}, {0.9, 0.8, 0.7}, rng).p, 1.0);
+  // Unequal sides: C(7, 2) = 21 splits.
+  EXPECT_DOUBLE_EQ(permutation_test_greater({1, 1}, {0, 0, 0, 0, 0}, rng).p, 1.0 / 21.0);
+  EXPECT_THROW(permutation_test_greater({}, {1.0}, rng), Error);
+}
+
+// Beyond 2e6 splits the test draws random splits instead, and says so.
+TEST(StatsPermutation, LargeSamplesFallBackToMonteCarlo) {
+  std::vector<double> a(15), b(15);
+  for (int i = 0; i < 15; ++i) a[i] = 0.5 + 0.01 * i, b[i] = 0.3 + 0.01 * i;
+  Rng rng(2);
+  const PermutationTest t = permutation_test_greater(a, b, rng, 20000);
+  EXPECT_FALSE(t.exact);
+  EXPECT_GT(t.splits, kMaxExactSplits);
+  EXPECT_LT(t.p, 0.001);
+  EXPECT_GE(t.p, 1.0 / 20001.0);
+}
+
 TEST(StatsBootstrap, FiftyThousandIqmReplicatesAreFast) {
   Rng data_rng(16);
   const ScoreMatrix s = random_scores(5, 10, data_rng);
