@@ -422,14 +422,20 @@ double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
     env = task->step_seconds;
   }
   const MethodEntry& method = find_method(c.method);
-  const bool scored = c.perturbed > 0 || c.filter_clean;
-  const double train = method.train_seconds(p, scored) * scale;
+  TrainCost work;
+  work.scored = c.perturbed > 0 || c.filter_clean;
+  work.offline = c.mode == "offline";
+  work.scored_rows = static_cast<long>(c.perturbed + (c.filter_clean ? c.clean : 0)) * horizon;
+  const double train = method.train_seconds(p, work) * scale;
   // Evaluation: one policy call per time step for all episodes at once.
   const double inference_per_call = method.call_seconds * width * (static_cast<double>(p.eval_episodes) / 256.0);
   const double demos = (1.2 * c.clean + c.perturbed) * horizon * env;  // ~1.2 tries per kept clean episode
-  // With eval_every, one evaluation per checkpoint besides the final one.
-  const int checkpoints = p.eval_every > 0 ? method.planned_steps(p) / p.eval_every : 0;
-  const double eval = (1 + checkpoints) * (p.eval_episodes * horizon * env + horizon * inference_per_call);
+  // With eval_every, one evaluation per checkpoint; a checkpoint at the last step is the final
+  // evaluation (benchmark/cell.cpp reuses it), else the final one comes on top.
+  const int planned = method.planned_steps(p);
+  const int checkpoints = p.eval_every > 0 ? planned / p.eval_every : 0;
+  const int evaluations = checkpoints + (checkpoints > 0 && planned % p.eval_every == 0 ? 0 : 1);
+  const double eval = evaluations * (p.eval_episodes * horizon * env + horizon * inference_per_call);
   return cost::kCellOverhead + train + demos + eval;
 }
 

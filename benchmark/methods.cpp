@@ -36,16 +36,20 @@ constexpr double kBcStep = 0.0062;         // s per BC step (train slope)
 constexpr double kSamplePass = 0.0103;     // s per 5-step sampling pass on 256 samples
 constexpr double kBcCall = kBcStep / 3;    // forward only
 
-double bc_seconds(const Profile& p, bool) { return bc_steps(p) * kBcStep; }
-double dp_seconds(const Profile& p, bool) { return dp_steps(p) * kDiffusionStep; }
+double bc_seconds(const Profile& p, const TrainCost&) { return bc_steps(p) * kBcStep; }
+double dp_seconds(const Profile& p, const TrainCost&) { return dp_steps(p) * kDiffusionStep; }
 // With nothing droppable (no D̃, only D̃ filtered) stage 2 is plain training: no scoring pass.
-// The scoring pass (kStage2Step − kDiffusionStep) runs once per policy sample of δ ([method.dsp] error_samples).
-double dsp_seconds(const Profile& p, bool scored) {
+// Online, every stage-2 step scores its batch (kStage2Step − kDiffusionStep), once per policy
+// sample of δ ([method.dsp] error_samples); offline, one pass scores the droppable rows once and
+// stage 2 then trains unfiltered.
+double dsp_seconds(const Profile& p, const TrainCost& c) {
   const int samples = p.integer_option(dsp_section(), "error_samples");
-  const double scored_step = kDiffusionStep + samples * (kStage2Step - kDiffusionStep);
-  return dsp_stage1(p) * kDiffusionStep + dsp_stage2(p) * (scored ? scored_step : kDiffusionStep);
+  const double stages = (dsp_stage1(p) + dsp_stage2(p)) * kDiffusionStep;
+  if (!c.scored) return stages;
+  if (c.offline) return stages + samples * kSamplePass * static_cast<double>(c.scored_rows) / 256.0;
+  return stages + dsp_stage2(p) * samples * (kStage2Step - kDiffusionStep);
 }
-double dsp_unscored_seconds(const Profile& p, bool) { return dsp_seconds(p, false); }
+double dsp_unscored_seconds(const Profile& p, const TrainCost&) { return dsp_seconds(p, TrainCost{}); }
 }  // namespace
 
 Registry<MethodEntry>& method_registry() {

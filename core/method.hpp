@@ -157,6 +157,15 @@ class Method {
                                         const TrainOptions& options, Rng& rng, TrainOutcome& outcome) = 0;
 };
 
+// What a cell asks of a method's training, for the cost model: whether stage 2 has samples to
+// score, whether it scores them once (offline) or every batch (online), and how many rows a
+// single pass scores.
+struct TrainCost {
+  bool scored = false;
+  bool offline = false;
+  long scored_rows = 0;
+};
+
 // A method's registry entry: everything the harness, the cost model and the tables need to know
 // about it, so no file outside its own names it.
 struct MethodEntry {
@@ -169,9 +178,9 @@ struct MethodEntry {
   // It filters D̃ in a stage 2: a cell's threshold and mode apply to it, it needs clean data for
   // stage 1, and its rows carry filter metrics and a filter log.
   bool filters = false;
-  // CPU-seconds of its training at batch 256 and hidden 512 (`scored`: stage 2 has samples to
-  // score), and of one policy call on 256 rows; the sweep's cost model scales both.
-  double (*train_seconds)(const Profile&, bool scored) = nullptr;
+  // CPU-seconds of its training at batch 256 and hidden 512, and of one policy call on 256 rows;
+  // the sweep's cost model scales both.
+  double (*train_seconds)(const Profile&, const TrainCost&) = nullptr;
   double call_seconds = 0;
   // The profile section it reads, [method.<name>] (several methods may share one: the filter's
   // bounds read dp's); null for a method without options.

@@ -48,7 +48,7 @@ class MeanAction : public Method {
 
 std::unique_ptr<Method> make_mean_action() { return std::make_unique<MeanAction>(); }
 int no_steps(const Profile&) { return 0; }
-double no_seconds(const Profile&, bool) { return 0; }
+double no_seconds(const Profile&, const TrainCost&) { return 0; }
 
 // The one registry line.
 const MethodEntry& kMeanAction = method_registry().add(
