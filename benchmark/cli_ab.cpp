@@ -17,6 +17,7 @@
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/number_text.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
@@ -27,8 +28,55 @@ namespace dspbench::cli {
 namespace {
 
 struct Side {
-  std::string dir, method, threshold, mode;  // threshold, mode empty: any (must be one per setting)
+  std::vector<std::string> dirs;  // their runs are pooled (e.g. seeds 1-3 and seeds 4-5 of one configuration)
+  std::string method, threshold, mode;  // threshold, mode empty: any (must be one per setting)
 };
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cell += c;
+    } else if (c == '"') quoted = true;
+    else if (c == ',') cells.push_back(cell), cell.clear();
+    else cell += c;
+  }
+  cells.push_back(cell);
+  return cells;
+}
+
+// The profile columns of `method`'s rows in a results file (one value per column, or an error
+// naming the column that varies), without the profile's name and seed list: two directories of
+// one side pool their runs only when everything else the cell was trained with agrees.
+std::map<std::string, std::string> configuration_of(const std::string& dir, const std::string& method,
+                                                    const std::string& flag) {
+  const std::string path = dir + "/results.csv";
+  std::istringstream in(file_format::read_sealed(path, "results"));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = split_csv_line(line);
+  std::map<std::string, std::string> out;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> row = split_csv_line(line);
+    std::string row_method;
+    for (size_t i = 0; i < header.size() && i < row.size(); ++i)
+      if (header[i] == "method") row_method = row[i];
+    if (row_method != method) continue;
+    for (size_t i = 0; i < header.size() && i < row.size(); ++i) {
+      const std::string& name = header[i];
+      if (name.rfind("profile.", 0) != 0 || name == "profile.seeds") continue;
+      const auto [it, fresh] = out.emplace(name, row[i]);
+      DSP_DEMAND(fresh || it->second == row[i], flag << ": '" << path << "' has " << method << " rows with " << name << " = '"
+                                                      << it->second << "' and '" << row[i] << "'");
+    }
+  }
+  return out;
+}
 
 using Setting = std::tuple<std::string, int, int, std::string>;  // task, N, Ñ, noise
 
@@ -39,9 +87,28 @@ std::string setting_text(const Setting& s) {
 // Setting → seed → score of the side's rows; a setting with two readings of the side's method
 // (another threshold or mode) is an error unless the side names one.
 std::map<Setting, std::map<uint64_t, double>> runs_of(const Side& side, const std::string& flag) {
-  const auto rows = report::read_results(side.dir + "/results.csv");
   std::map<Setting, std::map<uint64_t, double>> out;
   std::map<Setting, std::string> reading;
+  std::map<std::string, std::string> first_configuration;
+  for (const std::string& dir : side.dirs) {
+  if (side.dirs.size() > 1) {
+    const auto configuration = configuration_of(dir, side.method, flag);
+    if (first_configuration.empty()) first_configuration = configuration;
+    // The first column (in name order) where the two differ, a column one of them lacks included.
+    std::set<std::string> names;
+    for (const auto& kv : configuration) names.insert(kv.first);
+    for (const auto& kv : first_configuration) names.insert(kv.first);
+    for (const std::string& name : names) {
+      const auto here = configuration.find(name);
+      const auto there = first_configuration.find(name);
+      const std::string value = here == configuration.end() ? "(no such column)" : here->second;
+      const std::string first = there == first_configuration.end() ? "(no such column)" : there->second;
+      DSP_DEMAND(value == first, flag << ": '" << dir << "' trained " << side.method << " with " << name << " = '" << value
+                                      << "', '" << side.dirs.front() << "' with '" << first
+                                      << "'; only runs of one configuration are pooled");
+    }
+  }
+  const auto rows = report::read_results(dir + "/results.csv");
   bool any_method = false;
   for (const auto& r : rows) {
     if (r.method != side.method || r.filter_clean) continue;
@@ -52,14 +119,15 @@ std::map<Setting, std::map<uint64_t, double>> runs_of(const Side& side, const st
     const std::string this_reading = r.threshold + "/" + r.mode;
     const auto [it, fresh] = reading.emplace(s, this_reading);
     DSP_DEMAND(fresh || it->second == this_reading,
-               flag << ": '" << side.dir << "/results.csv' has " << side.method << " with threshold/mode " << it->second
+               flag << ": '" << dir << "/results.csv' has " << side.method << " with threshold/mode " << it->second
                     << " and " << this_reading << " for " << setting_text(s) << "; name one with " << flag
                     << "-threshold and " << flag << "-mode");
     DSP_DEMAND(out[s].emplace(r.seed, r.success_rate).second,
-               flag << ": '" << side.dir << "/results.csv' has seed " << r.seed << " twice for " << side.method << " on "
-                    << setting_text(s));
+               flag << ": seed " << r.seed << " of " << side.method << " on " << setting_text(s) << " is in '" << dir
+                    << "/results.csv' and in an earlier " << flag << " directory (or twice in it)");
   }
-  DSP_DEMAND(any_method, flag << ": '" << side.dir << "/results.csv' has no rows of method '" << side.method << "'");
+  DSP_DEMAND(any_method, flag << ": '" << dir << "/results.csv' has no rows of method '" << side.method << "'");
+  }
   return out;
 }
 
@@ -87,11 +155,13 @@ Subcommand add_ab(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* sub = app.add_subcommand(
       "ab", "Is method A above method B? Per setting, an exact one-sided permutation test of mean success");
-  sub->add_option("--a", args->a.dir, "Results directory of side A (with results.csv)")->required();
+  sub->add_option("--a", args->a.dirs,
+                  "Results directory of side A (with results.csv); repeat it to pool the runs of one configuration "
+                  "(e.g. seeds 1-3 and 4-5)")->required();
   sub->add_option("--a-method", args->a.method, "Method of side A (e.g. dsp)")->required();
   sub->add_option("--a-threshold", args->a.threshold, "Only A's rows with this threshold");
   sub->add_option("--a-mode", args->a.mode, "Only A's rows with this mode");
-  sub->add_option("--b", args->b.dir, "Results directory of side B (may be A's)")->required();
+  sub->add_option("--b", args->b.dirs, "Results directory of side B (may be A's; repeatable as --a)")->required();
   sub->add_option("--b-method", args->b.method, "Method of side B (e.g. dp)")->required();
   sub->add_option("--b-threshold", args->b.threshold, "Only B's rows with this threshold");
   sub->add_option("--b-mode", args->b.mode, "Only B's rows with this mode");
@@ -104,7 +174,12 @@ Subcommand add_ab(CLI::App& app) {
             Rng rng(derive_seed(args->seed, "ab"));
             nlohmann::json out = nlohmann::json::array();
             std::ostringstream text;
-            text << "A: " << args->a.method << " in " << args->a.dir << "\nB: " << args->b.method << " in " << args->b.dir
+            const auto dirs = [](const Side& side) {
+              std::string out;
+              for (const auto& d : side.dirs) out += (out.empty() ? "" : " + ") + d;
+              return out;
+            };
+            text << "A: " << args->a.method << " in " << dirs(args->a) << "\nB: " << args->b.method << " in " << dirs(args->b)
                  << "\nTest: exact one-sided permutation test of mean(A) - mean(B) over every split of the pooled runs;"
                     " A > B when p <= " << args->alpha << " (false-alarm rate at most " << args->alpha << ").\n";
             text << "setting | A runs | A mean [min, max] | B runs | B mean [min, max] | A - B | p | smallest p possible | verdict\n";
@@ -133,9 +208,9 @@ Subcommand add_ab(CLI::App& app) {
                              {"verdict", verdict}});
             }
             DSP_DEMAND(matched > 0, "no setting (task, N, N~, noise) has runs of both " << args->a.method << " in '"
-                                                                                       << args->a.dir << "' and "
+                                                                                       << dirs(args->a) << "' and "
                                                                                        << args->b.method << " in '"
-                                                                                       << args->b.dir << "'");
+                                                                                       << dirs(args->b) << "'");
             const std::string s = args->json ? out.dump(1) + "\n" : text.str();
             std::fputs(s.c_str(), stdout);
             return 0;

@@ -157,6 +157,11 @@ TEST(Cli, AbTestsOneMethodAgainstAnotherPerSetting) {
   r = run("ab --a " + reference + " --a-method dsq --b " + reference + " --b-method dp");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("--a: '" + reference + "/results.csv' has no rows of method 'dsq'"), std::string::npos) << r.out;
+  // Runs of two configurations are not pooled into one side (here 20k against 40k steps).
+  r = run("ab --a " + reference + " --a " + reference + "/bipsm_long --a-method dsp --b " + reference + " --b-method dp");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--a: '" + reference + "/bipsm_long' trained dsp with profile."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("only runs of one configuration are pooled"), std::string::npos) << r.out;
   r = run("ab --a " + reference + " --a-method bc --b " + reference + "/bipsm_long --b-method dp");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("no setting (task, N, N~, noise) has runs of both bc in"), std::string::npos) << r.out;
