@@ -120,4 +120,17 @@ CurveFigureText curve_figure_text(const std::vector<CurveSeries>& curves, const 
   return out;
 }
 
+std::map<std::string, double> best_checkpoints(const CellStore& cells, const std::vector<ResultRecord>& results) {
+  std::map<std::string, double> out;
+  for (const auto& r : results) {
+    if (r.status != "ok" || r.config_hash.empty()) continue;
+    const std::string path = cells.curve_path(r.config_hash);
+    if (!file_exists(path)) continue;
+    double best = r.success_rate;
+    for (const auto& point : parse_curve(file_format::read_sealed(path, "curve"), path)) best = std::max(best, point.second);
+    out[r.config_hash] = best;
+  }
+  return out;
+}
+
 }  // namespace dspbench::report

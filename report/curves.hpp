@@ -44,4 +44,10 @@ struct CurveFigureText {
 CurveFigureText curve_figure_text(const std::vector<CurveSeries>& curves, const std::string& task,
                                   const std::string& data_file);
 
+// config_hash → the run's best checkpoint: the highest success rate on its curve, the row's final
+// value included (the last checkpoint is the final policy), for every ok row with a curve. What
+// "best checkpoint" reporting (DEX's loader default) would print: biased upward, a max over
+// checkpoints evaluated on the same scenes. Errors as read_curves.
+std::map<std::string, double> best_checkpoints(const CellStore& cells, const std::vector<ResultRecord>& results);
+
 }  // namespace dspbench::report

@@ -36,6 +36,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const CellStore cells(results_dir);
   const FilterLogs logs = read_filter_logs(cells, results);
   const std::vector<CurveSeries> curves = read_curves(cells, results);
+  const std::map<std::string, double> best = best_checkpoints(cells, results);
   const std::string reported_path =
       !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
   const auto reported = paper_numbers(options.paper, reported_path);
@@ -65,7 +66,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   // ---- tables
   std::ostringstream tables_html;
   for (const auto& spec : layout.tables) {
-    const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps);
+    const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps, best);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
     for (const auto& [path, text] : table_files(spec, cells, context, table_dir)) write_file_atomically(path, text);
@@ -176,6 +177,13 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     for (const auto& r : rising) h << "<li>" << html_escape(r) << "</li>\n";
     h << "</ul>\n";
   }
+  h << "<p class=\"note\">Each cell's value is its runs' final policy: that is the verdict. Where every run behind a cell has "
+       "a curve, <i>best x</i> beside it is the same IQM over the same runs of each run's best checkpoint (the highest success "
+       "rate along its curve, the final one included): biased upward, a maximum over checkpoints evaluated on the same scenes, "
+       "and never a verdict. Which rule the paper reports is unknown: it says it uses DEX's evaluation metrics, and DEX's "
+       "checkpoint loader defaults to the best stored score, but the paper's own older table has a stage-1 number above DSP's, "
+       "which a best checkpoint over DSP's whole training (stage 1 included) could not give; the paper does not state its "
+       "rule.</p>\n";
   h << tables_html.str();
   h << "<h2 id=\"figures\">Figures</h2>\n";
   if (!gnuplot) h << "<p>gnuplot was not found when this page was made: no figures.</p>\n";

@@ -120,7 +120,7 @@ std::string aggregation_identity(const TableCell& cell, const std::vector<std::s
 
 std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::vector<ResultRecord>& results,
                                             const std::map<std::string, PaperValue>& reported, uint64_t seed,
-                                            int reps) {
+                                            int reps, const std::map<std::string, double>& best_checkpoints) {
   std::vector<AggregatedCell> out;
   Rng rng(seed);
   for (const auto& cell : spec.cells) {
@@ -132,10 +132,12 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
     std::vector<std::string> names;
     std::vector<std::map<uint64_t, double>> per_task;
     std::vector<std::set<uint64_t>> failed_per_task;
+    std::vector<std::map<uint64_t, double>> best_per_task;  // NaN: an ok run without a curve
+    bool any_curve = false;
     double kept_sum = 0, perturbed_kept_sum = 0, gamma_sum = 0;
     int kept_n = 0, perturbed_kept_n = 0, gamma_n = 0;
     for (const auto& task : tasks) {
-      std::map<uint64_t, double> by_seed;
+      std::map<uint64_t, double> by_seed, best_by_seed;
       std::set<uint64_t> failed;
       // In seed order, not the file's: results.csv is in key order, and the key holds the code
       // version, so the file's order would make the sums' last digits depend on the commit.
@@ -152,6 +154,9 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
             perturbed_kept_sum += r.stage2_perturbed_kept_fraction, ++perturbed_kept_n;
           if (std::isfinite(r.stage2_threshold)) gamma_sum += r.stage2_threshold, ++gamma_n;
           by_seed[r.seed] = r.success_rate;  // 0 for a failed run (read_results)
+          const auto best = best_checkpoints.find(r.config_hash);
+          any_curve = any_curve || (r.status == "ok" && best != best_checkpoints.end());
+          best_by_seed[r.seed] = r.status != "ok" ? 0.0 : best != best_checkpoints.end() ? best->second : NAN;
           if (r.status != "ok") failed.insert(r.seed);
           else failed.erase(r.seed);
         }
@@ -160,6 +165,7 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
         names.push_back(task);
         per_task.push_back(std::move(by_seed));
         failed_per_task.push_back(std::move(failed));
+        best_per_task.push_back(std::move(best_by_seed));
       }
     }
     if (kept_n) a.stage2_kept = kept_sum / kept_n;
@@ -192,6 +198,19 @@ std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::ve
       a.iqm = ci.point;
       a.ci_low = ci.low;
       a.ci_high = ci.high;
+      if (any_curve) {
+        std::vector<std::vector<double>> best_columns;
+        bool complete = true;
+        for (const auto& t : best_per_task) {
+          std::vector<double> column;
+          for (uint64_t s : common) {
+            column.push_back(t.at(s));
+            complete = complete && !std::isnan(column.back());
+          }
+          best_columns.push_back(std::move(column));
+        }
+        if (complete) a.best_checkpoint = iqm(ScoreMatrix::from_task_columns(best_columns, names));
+      }
     }
     if (!cell.paper_key.empty()) {
       const auto it = reported.find(cell.paper_key);
@@ -394,6 +413,8 @@ std::string table_html(const TableSpec& spec, const std::vector<AggregatedCell>&
               << two_digits(a->ci_high) << "]";
           if (a->tasks_expected > 1) out << " " << a->n_tasks << "/" << a->tasks_expected << " tasks";
           out << "</small>";
+          if (std::isfinite(a->best_checkpoint))
+            out << "<br><small class=\"best\" title=\"IQM of each run's best checkpoint, not the verdict\">best " << two_digits(a->best_checkpoint) << "</small>";
           if (!a->mark.empty())
             out << "<br><small class=\"stage2-mark\">" << html_escape(a->mark) << " (stage 2 kept "
                 << two_digits(100 * a->stage2_kept) << " % of its samples, " << two_digits(100 * a->stage2_perturbed_kept)

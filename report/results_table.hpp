@@ -106,6 +106,10 @@ struct AggregatedCell {
   // mean γ, and the mark they earn (stage2_mark).
   double stage2_kept = NAN, stage2_perturbed_kept = NAN, stage2_threshold = NAN;
   std::string mark;
+  // The same statistic over the same runs (× tasks) of each run's best checkpoint (its curve's
+  // highest success rate, the final one included: report/curves.hpp, best_checkpoints); NaN
+  // unless every ok run behind the value has a curve. Not the verdict: a max over checkpoints.
+  double best_checkpoint = NAN;
 };
 
 // A DSP cell whose runs kept under 1 % of their stage-2 samples "saw no data" in stage 2 (the
@@ -123,10 +127,11 @@ std::vector<std::string> filter_collapses(const std::vector<ResultRecord>& resul
 // and the tasks with runs. Labels and table names do not enter it.
 std::string aggregation_identity(const TableCell& cell, const std::vector<std::string>& tasks);
 
-// `seed` is the root of every cell's stream (see aggregation_identity).
+// `seed` is the root of every cell's stream (see aggregation_identity). `best_checkpoints`
+// (config_hash → the run's best checkpoint) fills AggregatedCell::best_checkpoint.
 std::vector<AggregatedCell> aggregate_table(const TableSpec& spec, const std::vector<ResultRecord>& results,
                                             const std::map<std::string, PaperValue>& reported, uint64_t seed,
-                                            int reps = 50000);
+                                            int reps = 50000, const std::map<std::string, double>& best_checkpoints = {});
 std::string table_csv(const std::vector<AggregatedCell>& cells);
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const std::string& profile);
 std::string table_latex(const TableSpec& spec, const std::vector<AggregatedCell>& cells, const TableContext& context);
