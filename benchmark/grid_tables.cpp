@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/text.hpp"
+#include "envs/env.hpp"
 
 namespace dspbench {
 
@@ -218,6 +219,8 @@ report::ReportLayout report_layout(const Grid& grid) {
   out.claims = grid.claims;
   for (const auto& a : grid.artefacts)
     if (a.table) out.tables.push_back(table_spec(a, grid.categories));
+  // The filter diagnosis names the jaw among the action dimensions; the report does not link the tasks.
+  for (const auto& entry : task_registry()) out.jaw_dims[entry.name] = task_spec(entry.name).jaw_dims();
   return out;
 }
 

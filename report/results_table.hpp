@@ -161,6 +161,9 @@ struct ReportLayout {
   std::vector<TableSpec> tables;
   std::vector<FigureSpec> figures{};
   std::vector<ClaimSpec> claims{};
+  // Task → the action dimensions that command a jaw (TaskSpec::jaw_dims, filled by
+  // benchmark's report_layout: the report does not link the tasks), for the filter diagnosis.
+  std::map<std::string, std::vector<int>> jaw_dims{};
   // The paper's own tables (TableSpec::paper_table), in order.
   std::vector<TableSpec> paper_tables() const {
     std::vector<TableSpec> out;
