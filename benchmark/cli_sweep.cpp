@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/profile.hpp"
+#include "report/filter_diagnosis.hpp"
 #include "report/page.hpp"
 
 namespace dspbench::cli {
@@ -39,7 +40,12 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
     artefacts.push_back(std::move(r));
   }
   const bool page = have_results && only.empty();
-  if (page) report::read_filter_logs(CellStore(results), report::read_results(results + "/results.csv"));
+  if (page) {
+    const CellStore cells(results);
+    const auto rows = report::read_results(results + "/results.csv");
+    report::read_filter_logs(cells, rows);
+    report::read_filter_diagnoses(cells, rows, report::read_method_logs(results + "/results.csv"));
+  }
   for (const auto& path : write_rendered(tables)) std::printf("table: %s\n", path.c_str());
   for (const auto& r : artefacts) {
     for (const auto& path : write_rendered(r.files)) std::printf("%s: %s\n", r.artefact->kind.c_str(), path.c_str());

@@ -315,4 +315,18 @@ DrawnFigures draw_figures(const FigureInputs& in, std::vector<std::string>& file
   return out;
 }
 
+// For the page's other sections (report/diagnosis_page.cpp): the same gnuplot run and quoting.
+bool draw_gnuplot_figure(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
+                         std::vector<std::string>& files, std::vector<std::string>& notes) {
+  return run_gnuplot(gnuplot, dir, name, body, files, notes);
+}
+
+std::string gnuplot_text(const std::string& s) {
+  // A line break would end the quoted string, and the command with it: none gets through.
+  std::string flat = s;
+  for (char& c : flat)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  return gp_quote(flat);
+}
+
 }  // namespace dspbench::report

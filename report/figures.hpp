@@ -36,4 +36,13 @@ struct DrawnFigures {
 // Draws layout.figures in order; the files written are appended to `files`, gnuplot's failures to `notes`.
 DrawnFigures draw_figures(const FigureInputs& in, std::vector<std::string>& files, std::vector<std::string>& notes);
 
+// The gnuplot run draw_figures uses, for figures drawn elsewhere on the page: writes DIR/NAME.gp
+// (NAME chosen by the caller's code, never taken from data) and runs it for NAME.png and NAME.pdf;
+// false (and a note) when gnuplot fails. `body` reads NAME.dat or other files the caller wrote.
+bool draw_gnuplot_figure(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
+                         std::vector<std::string>& files, std::vector<std::string>& notes);
+// `s` as the text of a single-quoted gnuplot string (without the quotes): every string from data
+// in a script goes through it.
+std::string gnuplot_text(const std::string& s);
+
 }  // namespace dspbench::report

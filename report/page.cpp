@@ -19,6 +19,7 @@
 #include "core/process.hpp"
 #include "report/curves.hpp"
 #include "report/figures.hpp"
+#include "report/filter_diagnosis.hpp"
 
 namespace dspbench::report {
 
@@ -37,6 +38,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const FilterLogs logs = read_filter_logs(cells, results);
   const std::vector<CurveSeries> curves = read_curves(cells, results);
   const std::map<std::string, double> best = best_checkpoints(cells, results);
+  const FilterDiagnoses diagnoses = read_filter_diagnoses(cells, results, read_method_logs(results_dir + "/results.csv"));
+  const std::vector<DiagnosisGroup> diagnosis_groups = aggregate_diagnoses(results, diagnoses, layout.jaw_dims);
   const std::string reported_path =
       !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
   const auto reported = paper_numbers(options.paper, reported_path);
@@ -94,6 +97,17 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   }
   rep.figures = static_cast<int>(figures.size());
 
+  // ---- filter diagnosis: its tables (CSV) and the page's section with its figures
+  for (const auto& [name, body] :
+       {std::pair<std::string, std::string>{"filter_diagnosis", diagnosis_windows_csv(diagnosis_groups)},
+        {"filter_diagnosis_drops", diagnosis_drops_csv(diagnosis_groups)}}) {
+    file_format::write_sealed(table_dir + "/" + name + ".csv", "table", body);
+    rep.files.push_back(table_dir + "/" + name + ".csv");
+  }
+  const DiagnosisSection diagnosis =
+      diagnosis_section(diagnosis_groups, gnuplot ? options.gnuplot : "", fig_dir, "figures", rep.files, rep.notes);
+  rep.figures += diagnosis.figures;
+
   // ---- claims
   const auto claims = check_claims(layout.claims, results, logs, options.seed, options.reps, reported);
   auto inconsistencies = paper_inconsistencies(reported);
@@ -135,7 +149,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
        "comes from the runs in <code>"
     << html_escape(results_dir) << "/results.csv</code>; the paper's numbers come from <code>reported.csv</code>.</p>\n";
   h << "<nav><a href=\"#provenance\">Provenance</a> · <a href=\"#tables\">Tables</a> · <a href=\"#figures\">Figures</a> · "
-       "<a href=\"#claims\">Claims</a> · <a href=\"#inconsistencies\">Paper inconsistencies</a></nav>\n";
+       "<a href=\"#diagnosis\">Filter diagnosis</a> · <a href=\"#claims\">Claims</a> · "
+       "<a href=\"#inconsistencies\">Paper inconsistencies</a></nav>\n";
   h << "<h2 id=\"provenance\">Provenance</h2>\n<table class=\"provenance\"><tbody>\n";
   auto prow = [&](const std::string& k, const std::string& v) {
     h << "<tr><th>" << html_escape(k) << "</th><td class=\"l\">" << html_escape(v) << "</td></tr>\n";
@@ -196,6 +211,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     for (const auto& g : figure_gaps) h << "<li>" << html_escape(g) << "</li>\n";
     h << "</ul>\n";
   }
+  h << diagnosis.html;
   h << "<h2 id=\"claims\">Claims</h2>\n<p>Each headline claim of the paper checked against these runs (profile <code>"
     << html_escape(profile) << "</code>, " << context.seeds.size()
     << " seed(s)); a verdict is only as strong as the profile behind it (the smoke profile's numbers say nothing about the "
