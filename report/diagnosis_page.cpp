@@ -114,10 +114,13 @@ bool drops_figure(const DiagnosisGroup& g, const std::string& name, const std::s
         << (std::isfinite(row.drop_rate) ? text::fixed(row.drop_rate, 6) : std::string("NaN")) << "\n";
   file_format::write_sealed(dir + "/" + name + ".dat", "report", dat.str());
   const double overall = g.clean_dropped / g.clean_scored;
+  double most = 0;  // the counts' axis is scaled to keep their boxes in the lower third, under the rate
+  for (const auto& row : g.by_step) most = std::max(most, row.scored);
   const std::string body =
       "set title '" + gnuplot_text(g.label() + ": clean samples dropped by episode step") + "'\n" +
       "set xlabel 'step within the episode'\nset ylabel 'drop rate of clean samples'\nset y2label 'clean samples scored'\n"
-      "set yrange [0:1.05]\nset y2range [0:*]\nset ytics nomirror\nset y2tics\nset key top right\nset grid\n"
+      "set yrange [0:*]\nset y2range [0:" + text::fixed(3 * std::max(most, 1.0), 0) + "]\nset ytics nomirror\nset y2tics\n"
+      "set key top right\nset grid\n"
       "set style fill solid 0.25 noborder\nset datafile missing 'NaN'\n"
       "plot '" + name + ".dat' using 1:2 axes x1y2 with boxes lc rgb '#bbbbbb' title 'scored', '' using 1:4 with linespoints "
       "lw 2 pt 7 ps 0.6 lc rgb '#d62728' title 'drop rate', " + text::fixed(overall, 6) +
