@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-300}"
 build="${2:-build-fuzz}"
 case "$seconds" in ''|*[!0-9]*|0) echo "fuzz.sh: SECONDS must be a positive integer, got '$seconds'" >&2; exit 2 ;; esac
-targets=(grid profile results dataset scores error_list filter_log reported)
+targets=(grid profile results dataset scores error_list filter_log filter_diagnosis reported)
 if [ -n "${DSPBENCH_FUZZ_ONLY:-}" ]; then targets=("$DSPBENCH_FUZZ_ONLY"); fi
 
 if [ ! -f "$build/CMakeCache.txt" ]; then
