@@ -19,6 +19,7 @@
 #include "core/process.hpp"
 #include "report/curves.hpp"
 #include "report/figures.hpp"
+#include "report/filter_diagnosis.hpp"
 
 namespace dspbench::report {
 
@@ -36,6 +37,9 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const CellStore cells(results_dir);
   const FilterLogs logs = read_filter_logs(cells, results);
   const std::vector<CurveSeries> curves = read_curves(cells, results);
+  const std::map<std::string, double> best = best_checkpoints(cells, results);
+  const FilterDiagnoses diagnoses = read_filter_diagnoses(cells, results, read_method_logs(results_dir + "/results.csv"));
+  const std::vector<DiagnosisGroup> diagnosis_groups = aggregate_diagnoses(results, diagnoses, layout.jaw_dims);
   const std::string reported_path =
       !options.paper ? "" : options.reported_csv.empty() ? paper_numbers_path() : options.reported_csv;
   const auto reported = paper_numbers(options.paper, reported_path);
@@ -65,7 +69,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   // ---- tables
   std::ostringstream tables_html;
   for (const auto& spec : layout.tables) {
-    const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps);
+    const auto cells = aggregate_table(spec, results, reported, options.seed, options.reps, best);
     int filled = 0;
     for (const auto& c : cells) filled += c.runs > 0;
     for (const auto& [path, text] : table_files(spec, cells, context, table_dir)) write_file_atomically(path, text);
@@ -92,6 +96,17 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     figure_gaps = std::move(drawn.gaps);
   }
   rep.figures = static_cast<int>(figures.size());
+
+  // ---- filter diagnosis: its tables (CSV) and the page's section with its figures
+  for (const auto& [name, body] :
+       {std::pair<std::string, std::string>{"filter_diagnosis", diagnosis_windows_csv(diagnosis_groups)},
+        {"filter_diagnosis_drops", diagnosis_drops_csv(diagnosis_groups)}}) {
+    file_format::write_sealed(table_dir + "/" + name + ".csv", "table", body);
+    rep.files.push_back(table_dir + "/" + name + ".csv");
+  }
+  const DiagnosisSection diagnosis =
+      diagnosis_section(diagnosis_groups, gnuplot ? options.gnuplot : "", fig_dir, "figures", rep.files, rep.notes);
+  rep.figures += diagnosis.figures;
 
   // ---- claims
   const auto claims = check_claims(layout.claims, results, logs, options.seed, options.reps, reported);
@@ -134,7 +149,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
        "comes from the runs in <code>"
     << html_escape(results_dir) << "/results.csv</code>; the paper's numbers come from <code>reported.csv</code>.</p>\n";
   h << "<nav><a href=\"#provenance\">Provenance</a> · <a href=\"#tables\">Tables</a> · <a href=\"#figures\">Figures</a> · "
-       "<a href=\"#claims\">Claims</a> · <a href=\"#inconsistencies\">Paper inconsistencies</a></nav>\n";
+       "<a href=\"#diagnosis\">Filter diagnosis</a> · <a href=\"#claims\">Claims</a> · "
+       "<a href=\"#inconsistencies\">Paper inconsistencies</a></nav>\n";
   h << "<h2 id=\"provenance\">Provenance</h2>\n<table class=\"provenance\"><tbody>\n";
   auto prow = [&](const std::string& k, const std::string& v) {
     h << "<tr><th>" << html_escape(k) << "</th><td class=\"l\">" << html_escape(v) << "</td></tr>\n";
@@ -176,6 +192,13 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     for (const auto& r : rising) h << "<li>" << html_escape(r) << "</li>\n";
     h << "</ul>\n";
   }
+  h << "<p class=\"note\">Each cell's value is its runs' final policy: that is the verdict. Where every run behind a cell has "
+       "a curve, <i>best x</i> beside it is the same IQM over the same runs of each run's best checkpoint (the highest success "
+       "rate along its curve, the final one included): biased upward, a maximum over checkpoints evaluated on the same scenes, "
+       "and never a verdict. Which rule the paper reports is unknown: it says it uses DEX's evaluation metrics, and DEX's "
+       "checkpoint loader defaults to the best stored score, but the paper's own older table has a stage-1 number above DSP's, "
+       "which a best checkpoint over DSP's whole training (stage 1 included) could not give; the paper does not state its "
+       "rule.</p>\n";
   h << tables_html.str();
   h << "<h2 id=\"figures\">Figures</h2>\n";
   if (!gnuplot) h << "<p>gnuplot was not found when this page was made: no figures.</p>\n";
@@ -188,6 +211,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
     for (const auto& g : figure_gaps) h << "<li>" << html_escape(g) << "</li>\n";
     h << "</ul>\n";
   }
+  h << diagnosis.html;
   h << "<h2 id=\"claims\">Claims</h2>\n<p>Each headline claim of the paper checked against these runs (profile <code>"
     << html_escape(profile) << "</code>, " << context.seeds.size()
     << " seed(s)); a verdict is only as strong as the profile behind it (the smoke profile's numbers say nothing about the "
