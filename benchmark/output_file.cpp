@@ -37,9 +37,43 @@ std::string kind_of_existing(const std::string& path) {
 }
 }  // namespace
 
+namespace {
+namespace fs = std::filesystem;
+
+// The kind a sidecar records, or "" when it is not a dspbench sidecar.
+std::string kind_of_sidecar(const std::string& sidecar) {
+  try {
+    const auto meta = nlohmann::json::parse(read_file(sidecar));
+    if (meta.is_object() && meta.value("format", "") == "dspbench") return meta.value("kind", "");
+  } catch (const std::exception&) {
+  }
+  return "";
+}
+
+// The sidecar a CSV output gets (<path>.meta.json) under the same rules as the file: never a
+// directory (found only at the rename, after the work), and a file there must be a dspbench
+// sidecar of `kind` unless `force`.
+void demand_sidecar_path(const std::string& flag, const std::string& path, const std::string& kind, bool force) {
+  const std::string sidecar = file_format::sidecar_path(path);
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(sidecar, ec);
+  if (!fs::exists(status)) return;
+  DSP_DEMAND(!fs::is_directory(status),
+             flag << " '" << path << "': its sidecar '" << sidecar << "' is a directory; write elsewhere");
+  DSP_DEMAND(force || !fs::is_symlink(status),
+             flag << " '" << path << "': its sidecar '" << sidecar << "' is a symbolic link; not replaced (--force replaces it)");
+  DSP_DEMAND(force || fs::is_regular_file(status), flag << " '" << path << "': its sidecar '" << sidecar
+                                                        << "' is not a regular file; not replaced (--force replaces it)");
+  if (force) return;
+  const std::string found = kind_of_sidecar(sidecar);
+  DSP_DEMAND(found == kind, flag << " '" << path << "': its sidecar '" << sidecar << "' exists and is "
+                                 << (found.empty() ? std::string("not a dspbench sidecar") : "the sidecar of a dspbench " + found + " file, not " + kind)
+                                 << "; not replaced (--force replaces it)");
+}
+}  // namespace
+
 void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
                         const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
   DSP_DEMAND(!path.empty(), flag << " is empty: name the file to write");
   DSP_DEMAND(path.back() != '/', flag << " '" << path << "' names a directory; name a file in it");
   std::error_code ec;
@@ -64,8 +98,12 @@ void demand_output_path(const std::string& flag, const std::string& path, const 
                                      << "; not replaced (--force replaces it)");
     }
   }
+  if (file_format::uses_sidecar(path)) demand_sidecar_path(flag, path, kind, force);
   demand_writable_directory(dir);  // now, not after the work
-  remove_stale_temporaries(dir);
+  // Only this file's temporaries (and its sidecar's): the directory may hold anyone's files.
+  const std::string name = fs::path(path).filename().string();
+  const std::string sidecar = file_format::uses_sidecar(path) ? fs::path(file_format::sidecar_path(path)).filename().string() : "";
+  remove_stale_temporaries(dir, [&](const std::string& target) { return target == name || (!sidecar.empty() && target == sidecar); });
 }
 
 void demand_dataset_file_reading(const std::string& flag, const std::string& profile_name,

@@ -9,8 +9,10 @@ namespace dspbench {
 // Throws Error naming `flag` and `path` unless `path` can take a dspbench file of `kind`: it is
 // not empty, not a directory, its directory is writable, it is none of `inputs` (the run's own
 // input files), and, when something is already there, that is a regular file that a dspbench
-// of this kind wrote (its header line says so). `force` allows replacing any other file (never
-// an input). Also removes the temporaries dead writers left in that directory.
+// of this kind wrote (its header line or sidecar says so). A CSV's sidecar (<path>.meta.json),
+// which is written too, passes the same rules. `force` allows replacing any other file (never an
+// input, nor a directory). Also removes the temporaries that dead writers left of exactly these
+// files, and nothing else in that directory.
 void demand_output_path(const std::string& flag, const std::string& path, const std::string& kind, bool force,
                         const std::vector<std::string>& inputs = {});
 

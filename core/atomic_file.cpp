@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/random.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -96,10 +97,11 @@ std::string write_temporary(const std::string& path, const std::string& content)
   return temporary;
 }
 
-// The writer of a temporary's name, when it is one of ours: host and pid.
-bool parse_temporary(const std::string& name, std::string& host, long& pid) {
+// The writer of a temporary's name, when it is one of ours: its target's name, host and pid.
+bool parse_temporary(const std::string& name, std::string& target, std::string& host, long& pid) {
   const size_t tmp = name.rfind(".tmp.");
   if (tmp == std::string::npos) return false;
+  target = name.substr(0, tmp);
   std::string rest = name.substr(tmp + 5);  // <host>.<pid>[.<random>]
   size_t dot = rest.rfind('.');
   if (dot == std::string::npos) return false;
@@ -115,6 +117,19 @@ bool parse_temporary(const std::string& name, std::string& host, long& pid) {
   host = rest.substr(0, dot);
   pid = std::stol(digits);
   return !host.empty() && pid > 0;
+}
+
+constexpr const char* kScratchTarget = ".scratch";
+
+// The regular files directly in a scratch directory, then the directory itself (anything else
+// in it, which we never put there, keeps it).
+void remove_scratch(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::error_code type_ec;
+    if (entry.symlink_status(type_ec).type() == std::filesystem::file_type::regular) ::unlink(entry.path().c_str());
+  }
+  ::rmdir(dir.c_str());
 }
 }  // namespace
 
@@ -141,23 +156,53 @@ void write_files_atomically(const std::vector<std::pair<std::string, std::string
   }
 }
 
-int remove_stale_temporaries(const std::string& dir) {
+int remove_stale_temporaries(const std::string& dir, const std::function<bool(const std::string& target)>& ours) {
   const std::string here = host_name();
   int removed = 0;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    std::string host;
+    std::string target, host;
     long pid = 0;
-    if (!parse_temporary(name, host, pid) || host != here) continue;
+    if (!parse_temporary(name, target, host, pid) || host != here) continue;
     if (pid == ::getpid()) continue;
+    const bool scratch = target == kScratchTarget;
+    if (!scratch && !ours(target)) continue;
     // Only a writer that is certainly gone: EPERM means the pid is alive (someone else's).
     if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
     std::error_code type_ec;
-    if (!entry.is_regular_file(type_ec) && !entry.is_symlink(type_ec)) continue;
-    if (::unlink(entry.path().c_str()) == 0) ++removed;
+    const auto type = entry.symlink_status(type_ec).type();
+    if (scratch && type == std::filesystem::file_type::directory) {
+      remove_scratch(entry.path().string());
+      removed += !std::filesystem::exists(entry.path(), type_ec);
+    } else if (!scratch && type == std::filesystem::file_type::regular && ::unlink(entry.path().c_str()) == 0) {
+      ++removed;
+    }
   }
   return removed;
+}
+
+ScratchDirectory::ScratchDirectory(const std::string& parent) : parent_(parent) {
+  const std::string prefix = parent + "/" + kScratchTarget + ".tmp." + host_name() + "." + std::to_string(::getpid()) + ".";
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    path_ = prefix + random_hex();
+    if (::mkdir(path_.c_str(), 0700) == 0) return;
+    if (errno != EEXIST) break;
+  }
+  const int saved = errno;
+  DSP_FAIL("cannot create a scratch directory in '" << parent << "': " << std::strerror(saved));
+}
+
+ScratchDirectory::~ScratchDirectory() { remove_scratch(path_); }
+
+bool ScratchDirectory::publish(const std::string& name) const {
+  const std::string from = path_ + "/" + name;
+  struct stat st {};
+  if (::lstat(from.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return false;
+  const std::string to = parent_ + "/" + name;
+  if (::rename(from.c_str(), to.c_str()) != 0) return false;
+  fsync_directory_of(std::filesystem::path(to));
+  return true;
 }
 
 std::string read_file(const std::string& path) {

@@ -119,7 +119,9 @@ TEST(AtomicFile, FilesWrittenAsOneUnitChangeNoneWhenOneFails) {
 }
 
 // Issue 20, case 11: temporaries of writers killed by kill -9 are removed on the next run; those
-// of live processes (this one, pid 1) and of other hosts stay.
+// of live processes (this one, pid 1) and of other hosts stay. Issue 30, case 5: so do those of
+// files the caller does not write, and symlinks named like a temporary; a dead writer's scratch
+// directory goes with its files.
 TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemoved) {
   const std::string dir = fresh("stale");
   const std::string host = this_host();
@@ -128,12 +130,48 @@ TEST(AtomicFile, StaleTemporariesOfDeadWritersAreRemoved) {
                                           "y.csv.tmp." + host + "." + dead};  // the name older builds used
   const std::vector<std::string> kept = {"z.csv.tmp." + host + "." + std::to_string(::getpid()) + ".0123456789abcdef",
                                          "w.csv.tmp." + host + ".1.0123456789abcdef",
-                                         "v.csv.tmp.elsewhere.example." + dead + ".0123456789abcdef", "results.csv"};
+                                         "v.csv.tmp.elsewhere.example." + dead + ".0123456789abcdef", "results.csv",
+                                         "thesis.tmp." + host + "." + dead};  // not a file the caller writes
   for (const auto& name : stale) write_file_atomically(dir + "/" + name, "partial");
   for (const auto& name : kept) write_file_atomically(dir + "/" + name, "keep");
-  EXPECT_EQ(remove_stale_temporaries(dir), 2);
+  write_file_atomically(dir + "/victim.txt", "precious");
+  const std::string link = "x.csv.meta.json.tmp." + host + "." + dead;
+  std::filesystem::create_symlink(dir + "/victim.txt", dir + "/" + link);
+  const std::string scratch = dir + "/.scratch.tmp." + host + "." + dead + ".0123456789abcdef";
+  std::filesystem::create_directory(scratch);
+  write_file_atomically(scratch + "/half.png", "partial");
+  const auto ours = [](const std::string& target) {
+    return target == "x.csv" || target == "y.csv" || target == "z.csv" || target == "w.csv" || target == "v.csv" ||
+           target == "x.csv.meta.json";
+  };
+  EXPECT_EQ(remove_stale_temporaries(dir, ours), 3);
   for (const auto& name : stale) EXPECT_FALSE(std::filesystem::exists(dir + "/" + name)) << name;
   for (const auto& name : kept) EXPECT_TRUE(file_exists(dir + "/" + name)) << name;
+  EXPECT_TRUE(std::filesystem::is_symlink(dir + "/" + link));
+  EXPECT_EQ(read_file(dir + "/victim.txt"), "precious");
+  EXPECT_FALSE(std::filesystem::exists(scratch));
+}
+
+// A scratch directory is private (0700) and its files reach the parent only by rename: a symlink
+// planted at the target is replaced, not followed.
+TEST(AtomicFile, ScratchDirectoryPublishesByRenameOverAPlantedLink) {
+  const std::string dir = fresh("scratch");
+  write_file_atomically(dir + "/victim.txt", "precious");
+  std::filesystem::create_symlink(dir + "/victim.txt", dir + "/figure.png");
+  std::string path;
+  {
+    const ScratchDirectory scratch(dir);
+    path = scratch.path();
+    EXPECT_EQ(std::filesystem::status(path).permissions() & std::filesystem::perms::all, std::filesystem::perms::owner_all);
+    write_file_atomically(path + "/figure.png", "png");
+    write_file_atomically(path + "/left.log", "log");
+    EXPECT_TRUE(scratch.publish("figure.png"));
+    EXPECT_FALSE(scratch.publish("missing.pdf"));
+  }
+  EXPECT_FALSE(std::filesystem::is_symlink(dir + "/figure.png"));
+  EXPECT_EQ(read_file(dir + "/figure.png"), "png");
+  EXPECT_EQ(read_file(dir + "/victim.txt"), "precious");
+  EXPECT_FALSE(std::filesystem::exists(path));  // removed with what was left in it
 }
 
 // Issue 20, case 12 (the lock part): a second holder is refused and told who holds the lock.
