@@ -9,6 +9,7 @@
 #include "core/file_format.hpp"
 #include "core/flat_rule.hpp"
 #include "core/number_text.hpp"
+#include "report/gnuplot_text.hpp"
 
 namespace dspbench::report {
 
@@ -108,12 +109,9 @@ CurveFigureText curve_figure_text(const std::vector<CurveSeries>& curves, const 
            << *std::max_element(values.begin(), values.end()) << "\n";
     }
     data << "\n\n";
-    std::string title = s.setting + " " + s.method + (s.flat(kFlatTolerance) ? "" : " (not flat)");
-    std::string quoted;
-    // Single-quoted gnuplot text: a quote doubles; '_' would start a subscript, so it reads as a space.
-    for (char c : title) quoted += c == '\'' ? std::string("''") : c == '_' ? std::string(" ") : std::string(1, c);
-    out.plot += std::string(out.plot.empty() ? "plot " : ", ") + "'" + data_file + "' index " + std::to_string(out.series) +
-                " using 1:2:3:4 with yerrorlines lw 2 title '" + quoted + "'";
+    const std::string title = s.setting + " " + s.method + (s.flat(kFlatTolerance) ? "" : " (not flat)");
+    out.plot += std::string(out.plot.empty() ? "plot " : ", ") + gnuplot_file(data_file) + " index " + std::to_string(out.series) +
+                " using 1:2:3:4 with yerrorlines lw 2 title " + gnuplot_string(title);
     ++out.series;
   }
   out.data = data.str();

@@ -1,6 +1,7 @@
 #include "report/figures.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <set>
@@ -13,6 +14,7 @@
 #include "core/process.hpp"
 #include "core/rng.hpp"
 #include "core/text.hpp"
+#include "report/gnuplot_text.hpp"
 #include "report/profiles.hpp"
 #include "report/stats.hpp"
 
@@ -23,35 +25,47 @@ namespace {
 std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
 
-// Writes name.gp (and its data, already written) and runs gnuplot for PNG and PDF.
-bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::string& name, const std::string& body,
-                 std::vector<std::string>& files, std::vector<std::string>& notes) {
+// A figure's file stem: letters, digits, '_' and '-' only. Names come from results rows and grids
+// (a task, a table); anything else becomes '_', so no figure file is ever named outside DIR.
+std::string figure_stem(const std::string& name) {
+  std::string stem;
+  for (const char c : name.substr(0, 96))
+    stem += std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ? c : '_';
+  return stem.empty() || stem[0] == '-' ? "_" + stem : stem;
+}
+
+// Writes stem.dat and stem.gp into `dir` and runs gnuplot on them for stem.png and stem.pdf.
+// gnuplot opens its outputs itself and would follow a symlink planted at one, so it runs in a
+// scratch directory of its own with copies of both files, and each finished file is renamed into
+// `dir`: an interrupted page leaves the previous figures, never a half-written one.
+bool run_gnuplot(const std::string& gnuplot, const std::string& dir, const std::string& stem, const std::string& data,
+                 const std::string& body, std::vector<std::string>& files, std::vector<std::string>& notes) {
   std::string script = "set encoding utf8\n";
-  script += "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset output '" + name + ".png'\n" + body;
-  script += "set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'\nset output '" + name + ".pdf'\nreplot\nunset output\n";
-  file_format::write_sealed(dir + "/" + name + ".gp", "report", script);
+  script += "set terminal pngcairo size 900,560 font 'DejaVu Sans,11'\nset output " + gnuplot_file(stem + ".png") + "\n" + body;
+  script += "set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'\nset output " + gnuplot_file(stem + ".pdf") +
+            "\nreplot\nunset output\n";
+  const std::vector<std::pair<std::string, std::string>> inputs = {
+      {stem + ".dat", file_format::seal("report", data, stem + ".dat")},
+      {stem + ".gp", file_format::seal("report", script, stem + ".gp")}};
+  for (const auto& [name, text] : inputs) write_file_atomically(dir + "/" + name, text);
+  const ScratchDirectory scratch(dir);
+  for (const auto& [name, text] : inputs) write_file_atomically(scratch.path() + "/" + name, text);
   // No shell: the results directory's name may hold any character.
-  if (run_program({gnuplot, name + ".gp"}, dir, name + ".log") != 0 || !file_exists(dir + "/" + name + ".png")) {
-    notes.push_back("gnuplot failed on " + dir + "/" + name + ".gp (see " + name + ".log)");
+  const int status = run_program({gnuplot, stem + ".gp"}, scratch.path(), stem + ".log");
+  const bool drawn = status == 0 && file_exists(scratch.path() + "/" + stem + ".png") &&
+                     file_exists(scratch.path() + "/" + stem + ".pdf");
+  scratch.publish(stem + ".log");
+  if (!drawn || !scratch.publish(stem + ".png") || !scratch.publish(stem + ".pdf")) {
+    notes.push_back("gnuplot failed on " + dir + "/" + stem + ".gp (see " + stem + ".log)");
     return false;
   }
-  files.push_back(dir + "/" + name + ".png");
-  files.push_back(dir + "/" + name + ".pdf");
+  files.push_back(dir + "/" + stem + ".png");
+  files.push_back(dir + "/" + stem + ".pdf");
   return true;
 }
 
-std::string gp_quote(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '\'') out += "''";
-    else if (c == '_') out += "\\\\_";
-    else out += c;
-  }
-  return out;
-}
-
 std::string mix_text(const FigureSpec& f) { return "(" + std::to_string(f.clean) + "," + std::to_string(f.perturbed) + ")"; }
-std::string name_of(const FigureSpec& f, const std::string& task) { return text::replace_all(f.name, "{task}", task); }
+std::string name_of(const FigureSpec& f, const std::string& task) { return figure_stem(text::replace_all(f.name, "{task}", task)); }
 
 // What one figure kind draws; each appends to `out` and the files and notes.
 struct Drawing {
@@ -61,7 +75,9 @@ struct Drawing {
   std::vector<std::string>& notes;
   DrawnFigures& out;
 
-  bool plot(const std::string& name, const std::string& body) { return run_gnuplot(in.gnuplot, in.dir, name, body, files, notes); }
+  bool plot(const std::string& name, const std::string& data, const std::string& body) {
+    return run_gnuplot(in.gnuplot, in.dir, name, data, body, files, notes);
+  }
 
   // Filter recall and accuracy along stage 2, one block per noise, averaged over seeds at each logged step.
   void filter_recall(const FigureSpec& f) {
@@ -99,10 +115,10 @@ struct Drawing {
         }
         dat << "\n\n";
         const std::string idx = std::to_string(blocks), lc = std::to_string(blocks + 1);
-        plot_line += std::string(plot_line.empty() ? "plot " : ", ") + "'" + name + ".dat' index " + idx +
-                     " using 1:2 with linespoints lw 2 lc " + lc + " dt 1 title 'recall, " + n.label + " (" +
-                     std::to_string(runs) + " runs)', '' index " + idx + " using 1:3 with linespoints lw 2 lc " + lc +
-                     " dt 2 title 'accuracy, " + n.label + "'";
+        plot_line += std::string(plot_line.empty() ? "plot " : ", ") + gnuplot_file(name + ".dat") + " index " + idx +
+                     " using 1:2 with linespoints lw 2 lc " + lc + " dt 1 title " +
+                     gnuplot_string("recall, " + n.label + " (" + std::to_string(runs) + " runs)") + ", '' index " + idx +
+                     " using 1:3 with linespoints lw 2 lc " + lc + " dt 2 title " + gnuplot_string("accuracy, " + n.label);
         ++blocks;
       }
       if (!blocks) {
@@ -110,11 +126,11 @@ struct Drawing {
                            " with a filter log on " + task);
         continue;
       }
-      file_format::write_sealed(in.dir + "/" + name + ".dat", "report", dat.str());
-      const std::string body = "set title '" + gp_quote(task) + ": filter recall and accuracy along stage 2, " + mix_text(f) +
-                               ", " + f.mode + "'\nset xlabel 'stage-2 step'\nset ylabel 'fraction'\nset yrange [0:1.05]\n"
+      const std::string body = "set title " + gnuplot_string(task + ": filter recall and accuracy along stage 2, " + mix_text(f) +
+                                                      ", " + f.mode) +
+                               "\nset xlabel 'stage-2 step'\nset ylabel 'fraction'\nset yrange [0:1.05]\n"
                                "set key bottom right\nset grid\nset datafile missing 'NaN'\n" + plot_line + "\n";
-      if (plot(name, body))
+      if (plot(name, dat.str(), body))
         out.figures.push_back({name, task + ": filter recall and accuracy",
                                text::replace_all(f.caption, "{runs}", std::to_string(total_runs))});
     }
@@ -167,7 +183,6 @@ struct Drawing {
         out.gaps.push_back(name + ": no " + f.method_label + " runs at " + mix_text(f) + " with the thresholds on " + task);
         continue;
       }
-      file_format::write_sealed(in.dir + "/" + name + ".dat", "report", dat.str());
       // A bar group per noise with runs; the first one's bars carry the threshold names.
       std::string bars;
       for (size_t j = 0; j < f.noises.size(); ++j) {
@@ -175,23 +190,25 @@ struct Drawing {
         const int column = 3 + 3 * static_cast<int>(j);
         const FigureNoise& n = f.noises[j];
         const std::string legend = n.trajectory ? "trajectory (" + n.label + ")" : n.label;
-        bars += std::string(bars.empty() ? "" : ", ") + "'" + name + ".dat' using " + std::to_string(column) + ":" +
+        bars += std::string(bars.empty() ? "" : ", ") + gnuplot_file(name + ".dat") + " using " + std::to_string(column) + ":" +
                 std::to_string(column + 1) + ":" + std::to_string(column + 2) + (bars.empty() ? ":xtic(2)" : "") +
-                " title '" + legend + "'";
+                " title " + gnuplot_string(legend);
       }
       const bool strict_var = std::find(f.thresholds.begin(), f.thresholds.end(), "strict_var") != f.thresholds.end();
-      const std::string body = "set title '" + task + ": thresholds" + (strict_var ? " (strict_var = mu - sigma^2)" : "") +
-                               ", " + mix_text(f) + ", " + f.mode + "'\nset ylabel 'success rate (IQM, 95% CI)'\n"
+      const std::string body = "set title " +
+                               gnuplot_string(task + ": thresholds" + (strict_var ? " (strict_var = mu - sigma^2)" : "") + ", " +
+                                              mix_text(f) + ", " + f.mode) +
+                               "\nset ylabel 'success rate (IQM, 95% CI)'\n"
                                "set yrange [0:1.05]\nset style data histogram\nset style histogram errorbars gap 2 lw 1\n"
                                "set style fill solid 0.6 border -1\nset key top right\nset grid ytics\n"
                                "set datafile missing 'NaN'\nplot " + bars + "\n";
-      if (plot(name, body)) out.figures.push_back({name, task + ": thresholds", f.caption});
+      if (plot(name, dat.str(), body)) out.figures.push_back({name, task + ": thresholds", f.caption});
     }
   }
 
   // Success against the number of clean episodes (no perturbed data), pooled over tasks.
   void demo_counts(const FigureSpec& f) {
-    const std::string name = f.name;
+    const std::string name = figure_stem(f.name);
     std::ostringstream dat;
     dat << "# clean";
     for (const auto& s : f.series) dat << " " << s.method << "_iqm lo hi";
@@ -227,20 +244,19 @@ struct Drawing {
       out.gaps.push_back(name + ": no " + labels + " runs on clean data only");
       return;
     }
-    file_format::write_sealed(in.dir + "/" + name + ".dat", "report", dat.str());
     const int most = *std::max_element(f.clean_counts.begin(), f.clean_counts.end());
     std::string lines;
     for (size_t i = 0; i < f.series.size(); ++i) {
       const int column = 2 + 3 * static_cast<int>(i);
-      lines += (i == 0 ? "plot '" + name + ".dat'" : std::string(", ''")) + " using 1:" + std::to_string(column) + ":" +
-               std::to_string(column + 1) + ":" + std::to_string(column + 2) + " with yerrorlines lw 2 title '" +
-               f.series[i].label + "'";
+      lines += (i == 0 ? "plot " + gnuplot_file(name + ".dat") : std::string(", ''")) + " using 1:" + std::to_string(column) +
+               ":" + std::to_string(column + 1) + ":" + std::to_string(column + 2) + " with yerrorlines lw 2 title " +
+               gnuplot_string(f.series[i].label);
     }
     const std::string body = "set title 'Success against the number of clean episodes'\nset xlabel 'clean episodes'\n"
                              "set ylabel 'success rate (IQM over runs x tasks, 95% CI)'\nset yrange [0:1.05]\nset xrange [0:" +
                              std::to_string(most + most / 10) + "]\nset key bottom right\nset grid\nset datafile missing 'NaN'\n" +
                              lines + "\n";
-    if (plot(name, body)) out.figures.push_back({name, "Success against clean episodes", f.caption});
+    if (plot(name, dat.str(), body)) out.figures.push_back({name, "Success against clean episodes", f.caption});
   }
 
   // Success along training per task: the seeds' mean, bars from the lowest to the highest seed.
@@ -248,12 +264,12 @@ struct Drawing {
     std::set<std::string> curve_tasks;
     for (const auto& c : in.curves) curve_tasks.insert(c.task);
     for (const auto& task : curve_tasks) {
-      const std::string name = "curves_" + task;
+      const std::string name = figure_stem("curves_" + task);
       const CurveFigureText text = curve_figure_text(in.curves, task, name + ".dat");
-      file_format::write_sealed(in.dir + "/" + name + ".dat", "report", text.data);
-      const std::string body = "set title '" + gp_quote(task) + ": success along training'\nset xlabel 'training step'\n"
+      const std::string body = "set title " + gnuplot_string(task + ": success along training") +
+                               "\nset xlabel 'training step'\n"
                                "set ylabel 'success rate'\nset yrange [0:1.05]\nset key outside right\nset grid\n" + text.plot + "\n";
-      if (plot(name, body))
+      if (plot(name, text.data, body))
         out.figures.push_back({name, task + ": success along training",
                                "Success rate of the policy at each checkpoint (the EMA weights for the diffusion methods, the same "
                                "evaluation scenes as the final row): mean over seeds, bars from the lowest to the highest seed, "
@@ -267,7 +283,7 @@ struct Drawing {
     std::vector<double> taus;
     for (int i = 0; i <= 20; ++i) taus.push_back(i / 20.0);
     for (const auto& a : artefact_profiles(in.layout.paper_tables(), in.results, taus, in.seed)) {
-      const std::string name = "profiles_" + a.artefact;
+      const std::string name = figure_stem("profiles_" + a.artefact);
       if (!a.gap.empty()) {
         out.gaps.push_back(name + ": " + a.gap);
         continue;
@@ -280,16 +296,18 @@ struct Drawing {
         for (const auto& p : s.points) dat << p.tau << " " << p.fraction.point << " " << p.fraction.low << " " << p.fraction.high << "\n";
         dat << "\n\n";
         const std::string idx = std::to_string(b), lc = std::to_string(b + 1);
-        plot_line += std::string(plot_line.empty() ? "plot " : ", ") + "'" + name + ".dat' index " + idx +
+        plot_line += std::string(plot_line.empty() ? "plot " : ", ") + gnuplot_file(name + ".dat") + " index " + idx +
                      " using 1:3:4 with filledcurves fs transparent solid 0.2 notitle lc " + lc + ", '' index " + idx +
-                     " using 1:2 with lines lw 2 lc " + lc + " title '" + s.label + " (" + std::to_string(s.runs) + " runs)'";
+                     " using 1:2 with lines lw 2 lc " + lc + " title " +
+                     gnuplot_string(s.label + " (" + std::to_string(s.runs) + " runs)");
       }
-      file_format::write_sealed(in.dir + "/" + name + ".dat", "report", dat.str());
-      const std::string body = "set title '" + gp_quote(a.artefact) + ": performance profiles over " + std::to_string(a.strata.size()) +
-                               " shared strata'\nset xlabel 'success rate {/Symbol t}'\n"
+      const std::string body = "set title " +
+                               gnuplot_string(a.artefact + ": performance profiles over " + std::to_string(a.strata.size()) +
+                                              " shared strata") +
+                               "\nset xlabel 'success rate {/Symbol t}'\n"
                                "set ylabel 'fraction of runs with score > {/Symbol t}'\nset yrange [0:1.05]\nset key top right\nset grid\n" +
                                plot_line + "\n";
-      if (plot(name, body))
+      if (plot(name, dat.str(), body))
         out.figures.push_back({name, a.artefact + ": performance profiles",
                                "rliable score distributions over the same " + std::to_string(a.strata.size()) +
                                    " task × setting strata of the " + a.artefact +
