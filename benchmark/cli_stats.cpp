@@ -86,7 +86,9 @@ Subcommand add_compare(CLI::App& app) {
               std::fprintf(stderr, "compare: baseline is the shipped reference set %s (reference/README.md)\n",
                            a->baseline.c_str());
             }
-            a->options.tables = report_layout(load_grid(a->grid)).tables;
+            const report::ReportLayout layout = report_layout(load_grid(a->grid));
+            a->options.tables = layout.tables;
+            a->options.names = layout.names;
             const auto c = report::compare_results(a->baseline, a->candidate, a->options);
             const std::string text = a->json ? report::comparison_json(c) : report::comparison_text(c);
             std::fputs(text.c_str(), stdout);

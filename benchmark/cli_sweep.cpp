@@ -39,7 +39,7 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
     artefacts.push_back(std::move(r));
   }
   const bool page = have_results && only.empty();
-  if (page) report::read_filter_logs(CellStore(results), report::read_results(results + "/results.csv"));
+  if (page) report::read_filter_logs(CellStore(results), report::read_results(results + "/results.csv", result_names()));
   for (const auto& path : write_rendered(tables)) std::printf("table: %s\n", path.c_str());
   for (const auto& r : artefacts) {
     for (const auto& path : write_rendered(r.files)) std::printf("%s: %s\n", r.artefact->kind.c_str(), path.c_str());

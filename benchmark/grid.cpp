@@ -123,6 +123,19 @@ const Artefact& Grid::artefact(const std::string& name) const {
   DSP_FAIL(unknown_name_message("artefact", name, names) << " in grid " << source);
 }
 
+report::ResultNames result_names() {
+  report::ResultNames n;
+  n.tasks = paper_tasks();
+  for (const auto& t : task_registry())
+    if (std::find(n.tasks.begin(), n.tasks.end(), t.name) == n.tasks.end()) n.tasks.emplace_back(t.name);
+  n.methods = method_registry().names();
+  n.noises = noise_names();
+  n.noises.push_back("none");
+  n.thresholds = thresholds::threshold_names();
+  n.thresholds.push_back("none");
+  return n;
+}
+
 std::string skip_reason(const CellConfig& c) {
   if (!is_registered(c.task)) return "task " + c.task + " is not registered yet";
   const int type = c.perturbed > 0 ? trajectory_type(c.noise) : 0;

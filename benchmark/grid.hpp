@@ -71,6 +71,10 @@ Grid parse_grid(const std::string& toml_text, const std::string& source);
 Grid load_grid(const std::string& name_or_path);
 std::string grids_directory();
 
+// What a result row may name: the registered tasks and the paper's (a grid may declare one before
+// it is registered), methods, noises and thresholds ("none" for rows without).
+report::ResultNames result_names();
+
 // Why a cell cannot run with the tasks registered today, or "" when it can.
 std::string skip_reason(const CellConfig& config);
 

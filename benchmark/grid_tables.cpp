@@ -213,6 +213,7 @@ report::TableSpec table_spec(const Artefact& artefact, const std::vector<report:
 
 report::ReportLayout report_layout(const Grid& grid) {
   report::ReportLayout out;
+  out.names = result_names();
   out.categories = grid.categories;
   out.figures = grid.figures;
   out.claims = grid.claims;

@@ -17,6 +17,7 @@
 #include "core/atomic_file.hpp"
 #include "core/cell_store.hpp"
 #include "core/build_info.hpp"
+#include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/file_format.hpp"
@@ -86,6 +87,19 @@ std::string replace_task(std::string key, const std::string& task) {
 }
 
 std::string fixed4(double x) { return text::fixed(x, 4); }
+
+// Whether `target` is a file the suite writes in a results directory (a cell's files, results.csv,
+// an artefact, a table, a figure's data, script or log, the page, the writability probe): the
+// only temporaries a sweep removes there.
+bool written_in_results(const std::string& target) {
+  if (target == ".dspbench_probe") return true;
+  const size_t dot = target.find('.');
+  if (dot == std::string::npos || !text::is_plain_name(target.substr(0, dot))) return false;
+  static const std::set<std::string> suffixes = {
+      ".csv",  ".csv.meta.json",      ".filter.csv", ".filter.csv.meta.json", ".curve.csv", ".curve.csv.meta.json",
+      ".resume", ".data.csv", ".data.csv.meta.json", ".tex", ".dat", ".gp", ".log", ".html", ".md"};
+  return suffixes.count(target.substr(dot)) > 0;
+}
 }  // namespace
 
 std::string cell_file_text(const ResultRow& row) { return file_format::seal("cell", to_csv({row}), ".csv"); }  // the older in-line form
@@ -115,6 +129,14 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   row = body.substr(first + 1, second - first - 1);
   if (row.empty()) return false;
   if (column_of(header, row, "config_hash") != key) return false;
+  // A cell may have been planted by anyone who can write cells/: its names reach results.csv, and
+  // from there file names and scripts, so one the registries do not know makes it corrupt.
+  const auto names = split_csv(header), values = split_csv(row);
+  if (names.size() != values.size()) return false;
+  const report::ResultNames known = result_names();
+  for (size_t i = 0; i < names.size(); ++i)
+    for (const char* column : {"task", "method", "noise", "threshold", "mode", "status", "profile"})
+      if (names[i] == column && !report::result_name_problem(column, values[i], known).empty()) return false;
   // A cell is one unit with its filter log: a row that logged its filter (filter_recall is set)
   // without a readable, intact log is not finished.
   // So is a row whose profile evaluated along training (profile.eval_every) without its curve.
@@ -181,7 +203,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   for (const std::string& dir : {options.results_dir, cell_dir, options.results_dir + "/artefacts",
                                  options.results_dir + "/tables", options.results_dir + "/report",
                                  options.results_dir + "/report/tables", options.results_dir + "/report/figures"})
-    summary.stale_temporaries += remove_stale_temporaries(dir);
+    summary.stale_temporaries += remove_stale_temporaries(dir, written_in_results);
 
   std::vector<int> todo;
   double todo_cost = 0;
@@ -351,7 +373,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   const Artefact& artefact = grid.artefact(name);
   missing = 0;
   std::vector<report::ResultRecord> results;
-  if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv");
+  if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv", result_names());
   const auto reported = report::paper_numbers(compare_paper);
 
   // A row names the noise as the grid declares it, so "trajectory" cells of different types per
@@ -481,7 +503,7 @@ std::vector<std::string> write_tables(const Grid& grid, const std::string& resul
 
 RenderedFiles render_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
                             const std::string& only, bool compare_paper) {
-  const auto results = report::read_results(results_dir + "/results.csv");
+  const auto results = report::read_results(results_dir + "/results.csv", result_names());
   const auto reported = report::paper_numbers(compare_paper);
   const std::string table_dir = results_dir + "/tables";
   RenderedFiles rendered;

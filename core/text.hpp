@@ -15,6 +15,42 @@ inline std::string replace_all(std::string text, const std::string& from, const 
   return text;
 }
 
+// The rule for names that may become file names or reach a script (artefacts, figures, profiles,
+// and every name a results row carries): 1-64 ASCII letters, digits, '_' or '-', not starting
+// with '-'. No separator, dot, quote, space or control character.
+inline bool is_plain_name(const std::string& s) {
+  if (s.empty() || s.size() > 64 || s[0] == '-') return false;
+  for (const char c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return false;
+  return true;
+}
+constexpr const char* kPlainNameRule = "1-64 letters, digits, '_' or '-' (not starting with '-')";
+
+// What is wrong with `s` as display text that a grid gives (a label, a caption), or "": no
+// control character (a newline included), and for a label (`quotes_allowed` false) no quote
+// either, since labels are also legends, CSV fields and HTML attributes.
+inline std::string display_text_problem(const std::string& s, bool quotes_allowed) {
+  for (const char c : s) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte < 0x20 || byte == 0x7f) return "holds a control character (a newline, tab or the like)";
+    if (!quotes_allowed && (c == '\'' || c == '"')) return "holds a quote";
+  }
+  return "";
+}
+
+// `s` with every byte outside printable ASCII as \xNN: a name quoted in a message stays one
+// line of valid text whatever the file held.
+inline std::string printable(const std::string& s) {
+  static const char* hex = "0123456789abcdef";
+  std::string out;
+  for (const char c : s) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte < 0x7f) out += c;
+    else out += std::string("\\x") + hex[byte >> 4] + hex[byte & 15];
+  }
+  return out;
+}
+
 // The first letter in upper case ("gaussian" → "Gaussian").
 inline std::string capitalised(std::string s) {
   if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));

@@ -259,8 +259,8 @@ std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json
 
 Comparison compare_results(const std::string& baseline_dir, const std::string& candidate_dir,
                            const CompareOptions& options) {
-  const Cells base = group(read_results(baseline_dir + "/results.csv"));
-  const Cells cand = group(read_results(candidate_dir + "/results.csv"));
+  const Cells base = group(read_results(baseline_dir + "/results.csv", options.names));
+  const Cells cand = group(read_results(candidate_dir + "/results.csv", options.names));
   DSP_DEMAND(!base.empty(), "baseline '" << baseline_dir << "/results.csv' has no result rows");
   Comparison out;
   out.alpha = options.alpha;

@@ -29,6 +29,7 @@ struct CompareOptions {
   double speed_tolerance = 0.25;  // a benchmark slower by more than this fraction is a regression
   std::string baseline_bench, candidate_bench;  // Google Benchmark JSON; empty = DIR/micro.json if present
   std::vector<TableSpec> tables;  // what a row can belong to (the grid's: ReportLayout::tables)
+  ResultNames names;              // what a row may name (ReportLayout::names)
 };
 
 // The tables of `tables` a result row's cell belongs to, the paper's tables first; "other" when

@@ -1,9 +1,5 @@
 #include "report/page.hpp"
 
-// Synchronous reads: our CSVs are small, and a reader thread per file costs more than it saves.
-#define CSV_IO_NO_THREAD
-#include "core/csv_reader.hpp"
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -30,7 +26,7 @@ bool have_program(const std::string& program) { return !find_program(program).em
 ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
                          const ReportOptions& options) {
   ReportFiles rep;
-  const auto results = read_results(results_dir + "/results.csv");
+  const auto results = read_results(results_dir + "/results.csv", layout.names);
   DSP_DEMAND(!results.empty(), "results '" << results_dir << "/results.csv' has no rows");
   // Every input is read and checked before the first file is written.
   const CellStore cells(results_dir);
@@ -41,21 +37,11 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const auto reported = paper_numbers(options.paper, reported_path);
   if (!options.paper) rep.notes.push_back("no comparison with the paper (--no-paper): tables show no paper numbers");
 
+  // The profile name is in the result rows (column profile, checked as a plain name) when the
+  // harness wrote them.
   std::string profile = profile_name;
-  if (profile.empty()) {
-    // the profile name is in the result rows (column profile) when the harness wrote them
-    try {
-      const std::string path = results_dir + "/results.csv";
-      const std::string body = file_format::read_sealed(path, "results");
-      io::CSVReader<1, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
-                                                                                 body.data() + body.size());
-      in.read_header(io::ignore_extra_column | io::ignore_missing_column, "profile");
-      std::string name;
-      if (in.has_column("profile") && in.read_row(name)) profile = name;
-    } catch (const io::error::base&) {
-    }
-    if (profile.empty()) profile = "unknown";
-  }
+  if (profile.empty()) profile = results.front().profile;
+  if (profile.empty()) profile = "unknown";
   const TableContext context = context_from_results(profile, results);
   const std::string out_dir = results_dir + "/report";
   const std::string table_dir = out_dir + "/tables", fig_dir = out_dir + "/figures";

@@ -5,29 +5,65 @@
 #define CSV_IO_NO_THREAD
 #include "core/csv_reader.hpp"
 
+#include <algorithm>
+#include <sstream>
 #include <string>
 
 #include "core/atomic_file.hpp"
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/provenance.hpp"
+#include "core/text.hpp"
 
 namespace dspbench::report {
 
-std::vector<ResultRecord> read_results(const std::string& path) {
+std::vector<ResultRecord> read_results(const std::string& path, const ResultNames& names) {
   DSP_DEMAND(file_exists(path), "cannot read results '" << path << "': no such file");
   const file_format::Contents file = file_format::read_checked(path, "results");
-  return parse_results(file.body, path, file.header_lines);
+  return parse_results(file.body, path, file.header_lines, names);
 }
 
-std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines) {
+std::string result_name_problem(const std::string& column, const std::string& value, const ResultNames& names) {
+  static const std::vector<std::string> none, modes = {"online", "offline", "none"}, statuses = {"ok", "failed"};
+  const std::vector<std::string>& known = column == "task"        ? names.tasks
+                                          : column == "method"    ? names.methods
+                                          : column == "noise"     ? names.noises
+                                          : column == "threshold" ? names.thresholds
+                                          : column == "mode"      ? modes
+                                          : column == "status"    ? statuses
+                                                                  : none;
+  if (!text::is_plain_name(value))
+    return column + " '" + text::printable(value) + "' is not a name dspbench writes (" + text::kPlainNameRule + ")";
+  if (!known.empty() && std::find(known.begin(), known.end(), value) == known.end())
+    return unknown_name_message(column, value, known);
+  return "";
+}
+
+namespace {
+// The identifying names of a row, checked as the file is read: `at` is "file:line".
+void check_names(const ResultRecord& r, const std::string& at, const ResultNames& names) {
+  const std::pair<const char*, const std::string*> columns[] = {
+      {"task", &r.task}, {"method", &r.method}, {"noise", &r.noise}, {"threshold", &r.threshold}, {"mode", &r.mode},
+      {"status", &r.status}, {"config_hash", &r.config_hash}, {"profile", &r.profile}};
+  for (const auto& [column, value] : columns) {
+    // The key names the row's files in cells/; the profile reaches captions. Both may be absent.
+    if (value->empty() && (std::string(column) == "config_hash" || std::string(column) == "profile")) continue;
+    const std::string problem = result_name_problem(column, *value, names);
+    DSP_DEMAND(problem.empty(), at << ": " << problem);
+  }
+}
+}  // namespace
+
+std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines,
+                                        const ResultNames& names) {
   std::vector<ResultRecord> out;
   try {
-    io::CSVReader<16, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
+    io::CSVReader<17, io::trim_chars<' '>, io::double_quote_escape<',', '"'>> in(path.c_str(), body.data(),
                                                                                body.data() + body.size());
     in.read_header(io::ignore_extra_column | io::ignore_missing_column, "task", "method", "clean", "perturbed", "noise",
                    "threshold", "mode", "seed", "success_rate", "status", "eval_episodes", "config_hash", "filter_clean",
-                   "stage2_kept_fraction", "stage2_perturbed_kept_fraction", "stage2_threshold_mean");
+                   "stage2_kept_fraction", "stage2_perturbed_kept_fraction", "stage2_threshold_mean", "profile");
     for (const char* required :
          {"task", "method", "clean", "perturbed", "noise", "threshold", "mode", "seed", "success_rate", "status"})
       DSP_DEMAND(in.has_column(required), "cannot read results '" << path << "': no column '" << required << "'");
@@ -35,7 +71,10 @@ std::vector<ResultRecord> parse_results(const std::string& body, const std::stri
     std::string seed, episodes, filter_clean, kept, perturbed_kept, gamma;
     auto number_or_nan = [](const std::string& s) { return s.empty() ? NAN : std::stod(s); };
     while (in.read_row(r.task, r.method, r.clean, r.perturbed, r.noise, r.threshold, r.mode, seed, r.success_rate,
-                       r.status, episodes, r.config_hash, filter_clean, kept, perturbed_kept, gamma)) {
+                       r.status, episodes, r.config_hash, filter_clean, kept, perturbed_kept, gamma, r.profile)) {
+      std::ostringstream at;
+      at << path << ":" << in.get_file_line() + header_lines;
+      check_names(r, at.str(), names);
       r.seed = std::stoull(seed);
       r.eval_episodes = episodes.empty() ? 0 : std::stoi(episodes);
       DSP_DEMAND(filter_clean.empty() || filter_clean == "true" || filter_clean == "false",
@@ -52,6 +91,7 @@ std::vector<ResultRecord> parse_results(const std::string& body, const std::stri
       out.push_back(r);
       episodes.clear();
       r.config_hash.clear();
+      r.profile.clear();
       filter_clean.clear(), kept.clear(), perturbed_kept.clear(), gamma.clear();
     }
   } catch (const io::error::base& e) {

@@ -15,6 +15,7 @@ namespace dspbench::report {
 // The identifying columns and the score of one result row.
 struct ResultRecord {
   std::string task, method, noise, threshold, mode, status;
+  std::string profile;  // the profile's name; empty when the column is absent
   int clean = 0, perturbed = 0;
   uint64_t seed = 0;
   double success_rate = 0;  // a failed (diverged) run is scored 0 and kept
@@ -30,11 +31,26 @@ struct ResultRecord {
   bool filtered() const { return mode != "none"; }
 };
 
-// Reads a results CSV written by the suite; errors name the file and the line.
-std::vector<ResultRecord> read_results(const std::string& path);
+// The names the identifying columns of a result row may hold: the registries' (result_names() in
+// benchmark/grid_tables.hpp fills it; report/ knows no registry). A results directory may be
+// someone else's, and these names reach file names, gnuplot scripts and LaTeX, so a row naming
+// anything else is refused where it is read. Empty lists check only what every such name is (a
+// plain name, text::is_plain_name); mode and status are always one of the suite's.
+struct ResultNames {
+  std::vector<std::string> tasks, methods, noises, thresholds;  // noises and thresholds include "none"
+};
+
+// What is wrong with `value` in the identifying column `column` (task, method, noise, threshold,
+// mode, status; any other column: the plain-name rule only), or "".
+std::string result_name_problem(const std::string& column, const std::string& value, const ResultNames& names);
+
+// Reads a results CSV written by the suite; errors name the file and the line (and the offending
+// name, checked against `names`).
+std::vector<ResultRecord> read_results(const std::string& path, const ResultNames& names = {});
 // The CSV text of a results file without its dspbench header line (`header_lines` is added to
 // line numbers in messages); what read_results parses after checking the header.
-std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines = 0);
+std::vector<ResultRecord> parse_results(const std::string& body, const std::string& path, int header_lines = 0,
+                                        const ResultNames& names = {});
 
 struct PaperValue {
   std::string value;  // as printed ("--" for an empty cell)
@@ -152,6 +168,7 @@ struct TaskCategory {
 // grid's [[category]], [artefact.table], [[figure]] and [[claim]] sections): the task groups,
 // every table, figure and claim, in the grid's order. Nothing in report/ declares one of its own.
 struct ReportLayout {
+  ResultNames names{};  // what result rows may name (checked when the page reads them)
   std::vector<TaskCategory> categories;
   std::vector<TableSpec> tables;
   std::vector<FigureSpec> figures{};
