@@ -5,6 +5,7 @@
 #include "benchmark/grid_tables.hpp"
 
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/text.hpp"
 #include "core/toml_check.hpp"
 #include "data/action_noise.hpp"
@@ -27,6 +29,9 @@ namespace dspbench {
 namespace {
 
 constexpr double kMaxCellsPerBlock = 20000;  // the paper's grid has a few hundred in all
+// And over the whole grid: blocks that each pass would still plan millions of cells (gigabytes
+// and minutes before --dry-run prints anything).
+constexpr double kMaxCellsPerGrid = 50000;
 
 // Every name of a list must be known, whether or not a cell of the block uses it (a noise
 // with Ñ = 0, a mode for bc): a typo is never silently the default.
@@ -147,7 +152,36 @@ std::string skip_reason(const CellConfig& c) {
   return "";
 }
 
-Grid parse_grid(const std::string& text, const std::string& source) {
+namespace {
+// Where a grid name or path is read from; throws naming the grid (and the known names) when it is missing.
+std::string grid_path(const std::string& name_or_path) {
+  const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
+  const std::string path = is_path ? name_or_path : grids_directory() + "/" + name_or_path + ".toml";
+  if (!file_exists(path)) {
+    std::error_code ec;
+    if (is_path)
+      DSP_FAIL("cannot read grid '" << path << "': "
+                                    << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(grids_directory(), ec))
+      if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
+    DSP_FAIL(unknown_name_message("grid", name_or_path, names));
+  }
+  return path;
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec);
+}
+
+Grid parse_grid_text(const std::string& text, const std::string& source, bool follow_page_from);
+}  // namespace
+
+Grid parse_grid(const std::string& text, const std::string& source) { return parse_grid_text(text, source, true); }
+
+namespace {
+Grid parse_grid_text(const std::string& text, const std::string& source, bool follow_page_from) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -174,25 +208,43 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   grid.figures = parse_figures(root, source, sets, paper_tasks());
   grid.claims = parse_claims(root, source, sets, paper_tasks());
   // page_from = "<grid>": the page draws that grid's figures and checks its claims, so a grid
-  // that runs a subset of the paper's cells need not repeat the paper's declarations.
+  // that runs a subset of the paper's cells need not repeat the paper's declarations. Only one
+  // step is followed (the named grid is read without following its own page_from), so a grid
+  // naming itself, or two naming each other, is refused instead of recursing without end.
   if (const toml::node* node = root.get("page_from")) {
     const std::string at = toml_line(source, *node);
     const std::string from = toml_string(root, "page_from", source, "");
     DSP_DEMAND(grid.figures.empty() && grid.claims.empty(),
                at << ": 'page_from' takes the figures and claims of grid '" << from
                   << "'; this grid declares its own too (keep one of the two)");
-    Grid other;
-    try {
-      other = load_grid(from);
-    } catch (const Error& e) {
-      DSP_FAIL(at << ": page_from: " << e.what());
-    }
-    DSP_DEMAND(other.page_from.empty(), at << ": grid '" << from << "' itself takes its page from '" << other.page_from
-                                           << "'; name that grid instead");
     grid.page_from = from;
-    grid.figures = other.figures;
-    grid.claims = other.claims;
+    if (follow_page_from) {
+      Grid other;
+      std::string other_path;
+      try {
+        other_path = grid_path(from);
+        DSP_DEMAND(!same_file(other_path, source), "it names this grid itself");
+        other = parse_grid_text(file_format::read_input(other_path), other_path, false);
+      } catch (const Error& e) {
+        DSP_FAIL(at << ": page_from: " << e.what());
+      }
+      if (!other.page_from.empty()) {
+        std::string next;  // where the named grid's own page_from leads, if anywhere
+        try {
+          next = grid_path(other.page_from);
+        } catch (const Error&) {
+        }
+        const bool cycle = !next.empty() && same_file(next, source);
+        DSP_DEMAND(!cycle, at << ": page_from: a cycle: '" << source << "' takes its page from '" << from
+                              << "', which takes its page from '" << other.page_from << "'");
+        DSP_FAIL(at << ": grid '" << from << "' itself takes its page from '" << other.page_from
+                    << "'; name that grid instead");
+      }
+      grid.figures = other.figures;
+      grid.claims = other.claims;
+    }
   }
+  double declared = 0;  // cells of every block so far, before duplicates are merged
   for (const auto& node : *artefacts) {
     const auto* a = node.as_table();
     DSP_DEMAND(a, toml_line(source, node) << ": each [[artefact]] must be a table");
@@ -216,7 +268,7 @@ Grid parse_grid(const std::string& text, const std::string& source) {
     artefact.kind = toml_string(*a, "kind", source, "table");
     DSP_DEMAND(artefact.kind == "table" || artefact.kind == "figure",
                toml_line(source, node) << ": artefact kind must be 'table' or 'figure', got '" << artefact.kind << "'");
-    artefact.description = toml_string(*a, "description", source, "");
+    artefact.description = grid_keys::caption_of(*a, "description", source, "");
     if (const toml::node* t = a->get("table")) artefact.table = parse_table_layout(*t, source, sets, paper_tasks());
     const TableLayout no_layout;
     const TableLayout& layout = artefact.table ? *artefact.table : no_layout;
@@ -265,9 +317,9 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       demand_known(thresholds, known_thresholds, "threshold", at);
       const auto modes = toml_strings(*block, "mode", source, {"online"});
       demand_known(modes, {"online", "offline"}, "mode", at);
-      const std::string label = toml_string(*block, "label", source, "");
-      const std::string paper = toml_string(*block, "paper", source, "");
-      const std::string row = toml_string(*block, "row", source, layout.row);
+      const std::string label = grid_keys::label_of(*block, "label", source, "");
+      const std::string paper = grid_keys::label_of(*block, "paper", source, "");
+      const std::string row = grid_keys::label_of(*block, "row", source, layout.row);
       DSP_DEMAND(artefact.table || !block->get("row"), at << ": 'row' places a cell in the artefact's table; declare [artefact.table] first");
       bool filter_clean = false;  // only D̃ is filtered, as the paper writes (TrainOptions::filter_clean)
       if (const toml::node* fc = block->get("filter_clean")) {
@@ -287,6 +339,10 @@ Grid parse_grid(const std::string& text, const std::string& source) {
       DSP_DEMAND(expanded <= kMaxCellsPerBlock, at << ": this cell block expands to " << expanded
                                                    << " cells (tasks x mixes x noise x methods x threshold x mode); "
                                                    << "more than " << kMaxCellsPerBlock << " is surely a mistake");
+      declared += expanded;
+      DSP_DEMAND(declared <= kMaxCellsPerGrid, at << ": the grid's cell blocks expand to " << declared
+                                                  << " cells up to this one; more than " << kMaxCellsPerGrid
+                                                  << " in one grid is surely a mistake");
       for (const auto& task : tasks)
         for (const auto& [clean, perturbed] : mixes)
           for (const auto& noise : noises)
@@ -338,22 +394,12 @@ Grid parse_grid(const std::string& text, const std::string& source) {
   }
   return grid;
 }
+}  // namespace
 
 std::string grids_directory() { return data_path("grids"); }
 
 Grid load_grid(const std::string& name_or_path) {
-  const bool is_path = name_or_path.size() > 5 && name_or_path.substr(name_or_path.size() - 5) == ".toml";
-  const std::string path = is_path ? name_or_path : grids_directory() + "/" + name_or_path + ".toml";
-  if (!file_exists(path)) {
-    std::error_code ec;
-    if (is_path)
-      DSP_FAIL("cannot read grid '" << path << "': "
-                                    << (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
-    std::vector<std::string> names;
-    for (const auto& entry : std::filesystem::directory_iterator(grids_directory(), ec))
-      if (entry.path().extension() == ".toml") names.push_back(entry.path().stem().string());
-    DSP_FAIL(unknown_name_message("grid", name_or_path, names));
-  }
+  const std::string path = grid_path(name_or_path);
   return parse_grid(file_format::read_input(path), path);
 }
 
@@ -444,6 +490,39 @@ double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
   const int checkpoints = p.eval_every > 0 ? method.planned_steps(p) / p.eval_every : 0;
   const double eval = (1 + checkpoints) * (p.eval_episodes * horizon * env + horizon * inference_per_call);
   return cost::kCellOverhead + train + demos + eval;
+}
+
+// ---------------------------------------------------------------- memory
+double estimated_peak_bytes(const CellConfig& c, const Profile& p) {
+  const double h = p.hidden_dim, e = p.emb_dim, batch = p.batch_size;
+  const double workspaces = find_method(c.method).filters ? 2 : 1;
+  const double workspace = batch * (28 * h + 17.5 * e + 64) * sizeof(float);
+  const double parameters = (3 * e * h + 2 * h * h + 2 * e * e) * 5 * sizeof(float);  // value, gradient, 2 moments, EMA
+  constexpr double kRest = 256.0 * 1024 * 1024;
+  return workspaces * workspace + parameters + kRest;
+}
+
+double physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0;
+}
+
+double demand_memory_for(const std::vector<PlannedCell>& cells, const Profile& profile, int jobs,
+                         const std::string& profile_flag) {
+  double peak = 0;
+  int runnable = 0;
+  for (const auto& c : cells)
+    if (c.skip_reason.empty()) peak = std::max(peak, estimated_peak_bytes(c.config, profile)), ++runnable;
+  const int at_once = std::max(1, std::min(jobs, runnable));
+  const double have = physical_memory_bytes();
+  auto gb = [](double bytes) { return text::fixed(bytes / 1e9, 1); };
+  DSP_DEMAND(have <= 0 || peak * at_once <= have,
+             "--profile '" << profile_flag << "': a cell needs about " << gb(peak) << " GB at its peak (batch_size "
+                           << profile.batch_size << ", hidden_dim " << profile.hidden_dim << ", emb_dim " << profile.emb_dim
+                           << "); " << at_once << " at once (--jobs " << jobs << ") need about " << gb(peak * at_once)
+                           << " GB, more than this machine's " << gb(have)
+                           << " GB; lower batch_size, hidden_dim or emb_dim, or --jobs");
+  return peak;
 }
 
 }  // namespace dspbench

@@ -100,4 +100,19 @@ std::pair<int, int> parse_shard(const std::string& text);
 // single-threaded Eigen GEMMs; see the constants in grid.cpp). CPU-seconds for one cell × seed.
 double estimated_cpu_seconds(const CellConfig& config, const Profile& profile);
 
+// Bytes a cell holds at its peak, estimated from what grows with the profile: the diffusion
+// network's workspace, batch_size × (28 hidden_dim + 17.5 emb_dim) floats (the layout of
+// diffusion/pearce_network.cpp; twice for a method with a filter, which samples a scoring batch
+// beside the training one), its parameters with gradients, moments and EMA, and 256 MiB for the
+// rest. An upper estimate for BC. Measured at batch 16384, hidden = emb = 2048: 6.5 GB (dp) and
+// 12.2 GB (dsp) peak RSS; this gives 7.0 and 13.1.
+double estimated_peak_bytes(const CellConfig& config, const Profile& profile);
+// Throws Error before any work when `jobs` of the runnable `cells` at once would need more memory
+// than the machine has, naming `profile_flag`'s value, the sizes behind the estimate and --jobs.
+// Returns the largest cell's estimate.
+double demand_memory_for(const std::vector<PlannedCell>& cells, const Profile& profile, int jobs,
+                         const std::string& profile_flag);
+// The machine's physical memory in bytes.
+double physical_memory_bytes();
+
 }  // namespace dspbench

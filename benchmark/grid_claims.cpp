@@ -82,7 +82,7 @@ report::ClaimSpec claim_of(const toml::table& t, const std::string& source, cons
       if (task_registry().lookup(task) && !skip_reason(probe).empty()) c.undefined.insert(task + "/" + noise);
     }
   if (reads("paper")) {
-    c.paper = text::replace_all(toml_string(t, "paper", source, ""), "{task}", c.tasks.front());
+    c.paper = text::replace_all(label_of(t, "paper", source, ""), "{task}", c.tasks.front());
     DSP_DEMAND(std::count(c.paper.begin(), c.paper.end(), '|') == 2,
                toml_line(source, *t.get("paper")) << ": 'paper' must be \"table|row|column\" (with {task}), got '" << c.paper
                                                   << "'");

@@ -51,7 +51,7 @@ report::FigureSeries series_of(const toml::table& t, const std::string& source) 
   const MethodEntry& m = method_of(t, "method", source);
   report::FigureSeries s;
   s.method = m.name;
-  s.label = toml_string(t, "label", source, m.label_for(0));
+  s.label = label_of(t, "label", source, m.label_for(0));
   if (!m.filters) {
     for (const char* key : {"mode", "threshold"})
       DSP_DEMAND(!t.get(key), toml_line(source, *t.get(key)) << ": '" << key << "' applies to a method with a filter; '"
@@ -76,7 +76,7 @@ report::FigureSpec figure_of(const toml::table& t, const std::string& source, co
   demand_keys(t, keys, f.kind + " figure", source);
   for (const auto& key : kind.needs) demand_present(t, key.c_str(), "a " + f.kind + " figure", source);
   f.name = toml_string(t, "name", source, kind.name);
-  f.caption = toml_string(t, "caption", source, "");
+  f.caption = caption_of(t, "caption", source, "");
   f.tasks = tasks_of(t, "tasks", source, sets, known_tasks);
   if (f.kind == "filter_recall" || f.kind == "thresholds") {
     const MethodEntry& m = filtering_method(t, f.kind, source);

@@ -90,6 +90,36 @@ std::string name_of(const toml::table& table, const char* key, const std::string
   return name;
 }
 
+namespace {
+void demand_display_text(const std::string& value, bool quotes_allowed, const toml::node& node, const char* key,
+                         const std::string& source) {
+  const std::string problem = text::display_text_problem(value, quotes_allowed);
+  DSP_DEMAND(problem.empty(), toml_line(source, node) << ": '" << key << "' " << problem << " ('" << text::printable(value)
+                                                      << "'); " << (quotes_allowed ? "captions and notes" : "labels")
+                                                      << " reach gnuplot, CSV, LaTeX and HTML"
+                                                      << (quotes_allowed ? "" : ": write it without quotes"));
+}
+}  // namespace
+
+std::string label_of(const toml::table& table, const char* key, const std::string& source, const std::string& fallback) {
+  const std::string value = toml_string(table, key, source, fallback);
+  if (const toml::node* node = table.get(key)) demand_display_text(value, false, *node, key, source);
+  return value;
+}
+
+std::vector<std::string> labels_of(const toml::table& table, const char* key, const std::string& source) {
+  const std::vector<std::string> values = toml_strings(table, key, source, {});
+  if (const toml::node* node = table.get(key))
+    for (const auto& v : values) demand_display_text(v, false, *node, key, source);
+  return values;
+}
+
+std::string caption_of(const toml::table& table, const char* key, const std::string& source, const std::string& fallback) {
+  const std::string value = toml_string(table, key, source, fallback);
+  if (const toml::node* node = table.get(key)) demand_display_text(value, true, *node, key, source);
+  return value;
+}
+
 std::string paper_threshold(const std::string& noise) { return trajectory_type(noise) > 0 ? "strict" : "mean"; }
 
 const std::vector<std::string>& modes_known() {

@@ -52,6 +52,14 @@ std::vector<std::string> names_of(const toml::table& table, const char* key, con
 std::string name_of(const toml::table& table, const char* key, const std::string& source, const std::vector<std::string>& known,
                     const char* what, const std::string& fallback);
 
+// Text a grid gives for display, which reaches gnuplot legends, CSV, LaTeX and HTML: a label
+// (a legend, a table's row or column, a category) holds no quote and no control character; a
+// caption or note no control character (a newline included). Refused at its file:line, naming
+// the key; absent: `fallback` (labels_of: none).
+std::string label_of(const toml::table& table, const char* key, const std::string& source, const std::string& fallback);
+std::vector<std::string> labels_of(const toml::table& table, const char* key, const std::string& source);
+std::string caption_of(const toml::table& table, const char* key, const std::string& source, const std::string& fallback);
+
 // The two filter modes.
 const std::vector<std::string>& modes_known();
 // The paper's threshold for rows of `noise`: μ̂−σ̂ ("strict") for trajectory-level noise, μ̂

@@ -67,7 +67,7 @@ std::vector<report::TaskCategory> parse_categories(const toml::table& root, cons
   for_each_table(root, "category", source, [&](const toml::table& t) {
     demand_keys(t, {"name", "tasks"}, "category", source);
     report::TaskCategory c;
-    c.name = toml_string(t, "name", source, "");
+    c.name = grid_keys::label_of(t, "name", source, "");
     DSP_DEMAND(!c.name.empty(), toml_line(source, t) << ": a [[category]] needs a 'name'");
     c.tasks = tasks_of(t, "tasks", source, sets, known_tasks);
     DSP_DEMAND(!c.tasks.empty(), toml_line(source, t) << ": category '" << c.name << "' needs 'tasks'");
@@ -86,11 +86,11 @@ TableLayout parse_table_layout(const toml::node& node, const std::string& source
   demand_keys(*t, {"caption", "row", "column", "columns", "pool", "by_category", "paper_table", "bold_per_column", "aggregate", "note"},
               "table", source);
   TableLayout l;
-  l.caption = toml_string(*t, "caption", source, "");
+  l.caption = grid_keys::caption_of(*t, "caption", source, "");
   DSP_DEMAND(!l.caption.empty(), toml_line(source, node) << ": a table needs a 'caption'");
-  l.row = toml_string(*t, "row", source, l.row);
-  l.column = toml_string(*t, "column", source, l.column);
-  l.columns = toml_strings(*t, "columns", source, {});
+  l.row = grid_keys::label_of(*t, "row", source, l.row);
+  l.column = grid_keys::label_of(*t, "column", source, l.column);
+  l.columns = grid_keys::labels_of(*t, "columns", source);
   l.pool = tasks_of(*t, "pool", source, sets, known_tasks);
   l.by_category = toml_bool(*t, "by_category", source, false);
   l.paper_table = toml_bool(*t, "paper_table", source, false);
@@ -100,16 +100,17 @@ TableLayout parse_table_layout(const toml::node& node, const std::string& source
   for_each_table(*t, "aggregate", source, [&](const toml::table& a) {
     demand_keys(a, {"row", "category", "tasks", "paper"}, "aggregate", source);
     TableLayout::Aggregate agg;
-    agg.row = toml_string(a, "row", source, "");
-    agg.category = toml_string(a, "category", source, "");
-    agg.paper = toml_string(a, "paper", source, "");
+    agg.row = grid_keys::label_of(a, "row", source, "");
+    agg.category = grid_keys::label_of(a, "category", source, "");
+    agg.paper = grid_keys::label_of(a, "paper", source, "");
     agg.tasks = tasks_of(a, "tasks", source, sets, known_tasks);
     DSP_DEMAND(!agg.row.empty() && !agg.tasks.empty(), toml_line(source, a) << ": an aggregate needs 'row' and 'tasks'");
     l.aggregates.push_back(std::move(agg));
   });
   for_each_table(*t, "note", source, [&](const toml::table& n) {
     demand_keys(n, {"row", "column", "text"}, "note", source);
-    TableLayout::Note note{toml_string(n, "row", source, ""), toml_string(n, "column", source, ""), toml_string(n, "text", source, "")};
+    TableLayout::Note note{grid_keys::label_of(n, "row", source, ""), grid_keys::label_of(n, "column", source, ""),
+                           grid_keys::caption_of(n, "text", source, "")};
     DSP_DEMAND(!note.row.empty() && !note.column.empty() && !note.text.empty(),
                toml_line(source, n) << ": a note needs 'row', 'column' and 'text'");
     l.notes.push_back(std::move(note));
