@@ -292,7 +292,8 @@ std::string curve_csv(const std::vector<CurvePoint>& curve) {
 }
 
 std::string csv_escape(const std::string& field) {
-  if (field.find_first_of(",\"\n") == std::string::npos) return field;
+  // A bare CR is a line end to RFC 4180 readers (csv.DictReader) too.
+  if (field.find_first_of(",\"\n\r") == std::string::npos) return field;
   std::string out = "\"";
   for (char ch : field) {
     if (ch == '"') out += '"';

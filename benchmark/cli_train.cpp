@@ -5,6 +5,7 @@
 #include "benchmark/cell.hpp"
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
+#include "benchmark/grid.hpp"
 #include "benchmark/output_file.hpp"
 #include "core/atomic_file.hpp"
 #include "core/dataset_file.hpp"
@@ -12,6 +13,7 @@
 #include "core/method.hpp"
 #include "core/file_format.hpp"
 #include "data/demonstrations.hpp"
+#include "envs/env.hpp"
 #include "core/profile.hpp"
 
 namespace dspbench::cli {
@@ -51,12 +53,24 @@ Subcommand add_train(CLI::App& app) {
             demand_output_path("--out", a->out + ".curve.csv", "curve", a->force, {a->dataset});
             const Profile profile = load_profile(a->profile);
             a->cell.validate();
+            PlannedCell planned;
+            planned.config = a->cell;
+            demand_memory_for({planned}, profile, 1, a->profile);
             std::unique_ptr<DemoSet> given;
             if (!a->dataset.empty()) {
               demand_dataset_file_reading("--dataset", profile.name, profile.action_noise);
               const DatasetFile file = read_dataset_file(a->dataset);
               DSP_DEMAND(file.task == a->cell.task, "dataset '" << a->dataset << "' holds " << file.task
                                                                 << " demonstrations, not " << a->cell.task);
+              // A file re-sealed under another task name would otherwise fail deep in training
+              // ("Mlp::forward expects 4x10, got 4x22"), naming neither the file nor the task.
+              const TaskSpec& spec = task_spec(a->cell.task);
+              for (const Dataset* set : {&file.clean, &file.perturbed})
+                DSP_DEMAND(set->size() == 0 || (set->input_dim() == spec.policy_input_dim() && set->act_dim() == spec.act_dim),
+                           "dataset '" << a->dataset << "' has rows of " << set->input_dim() << " policy inputs and "
+                                       << set->act_dim() << " actions, but " << a->cell.task << " has "
+                                       << spec.policy_input_dim() << " and " << spec.act_dim
+                                       << " (a file of another task under this one's name?)");
               if (a->cell.perturbed > 0)
                 DSP_DEMAND(file.noise == a->cell.noise, "dataset '" << a->dataset << "' has " << file.noise
                                                                     << " noise, --noise is " << a->cell.noise);

@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/number_text.hpp"
+#include "core/text.hpp"
 #include "core/toml_check.hpp"
 
 namespace dspbench {
@@ -195,6 +196,15 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   Profile p;
   if (const auto* node = table.get("method")) read_method_sections(*node, source, sections, p);
   p.name = toml_string(table, "name", source, std::filesystem::path(source).stem().string());
+  // The name is written into every result row and caption: a newline, comma or quote in it made
+  // every cell unreadable once written (its row no longer one CSV line).
+  {
+    const toml::node* node = table.get("name");
+    DSP_DEMAND(text::is_plain_name(p.name), (node ? toml_line(source, *node) + ": 'name'" : source)
+                                                << ": profile name '" << text::printable(p.name) << "' must be "
+                                                << text::kPlainNameRule << ": it is written into every result row"
+                                                << (node ? "" : " (here it is the file's name; set 'name' in the profile)"));
+  }
   p.description = toml_string(table, "description", source, "");
   if (const auto* node = table.get("seeds")) {
     const auto* seeds = node->as_array();
@@ -215,6 +225,16 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
     DSP_DEMAND(!p.seeds.empty(), toml_line(source, *node) << ": 'seeds' must not be empty");
   }
   for (const auto& k : kIntegerKeys) read_integer(table, source, k, p);
+  // The diffusion network's shapes (diffusion/pearce_network.cpp), checked here rather than in
+  // every cell after its demonstrations: GroupNorm splits hidden_dim into min(8, hidden_dim / 4)
+  // groups of at least 4, and the sinusoidal embedding takes half of emb_dim each for sin and cos.
+  if (const auto* node = table.get("hidden_dim"))
+    DSP_DEMAND(p.hidden_dim % 4 == 0 && p.hidden_dim % std::min(8, p.hidden_dim / 4) == 0,
+               top_level(source, *node, "hidden_dim") << " must be a multiple of 4 (of 8 from 32 on: GroupNorm's "
+                                                      << "min(8, hidden_dim / 4) groups), got " << p.hidden_dim);
+  if (const auto* node = table.get("emb_dim"))
+    DSP_DEMAND(p.emb_dim % 2 == 0, top_level(source, *node, "emb_dim") << " must be even (half sine, half cosine), got "
+                                                                       << p.emb_dim);
   read_real(table, source, "perturb_share", 0.0, 1.0, p.perturb_share);
   read_real(table, source, "ema_rate", 0.0, 1.0, p.ema_rate);
   DSP_DEMAND(p.ema_rate < 1.0, toml_line(source, *table.get("ema_rate")) << ": 'ema_rate' must be below 1, got " << p.ema_rate);
