@@ -1,7 +1,9 @@
 // dspbench sweep, dspbench report: the grid, its cache, and the tables.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <vector>
 
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
@@ -60,11 +62,39 @@ int write_reports(const Grid& grid, const std::string& results, const Profile& p
   return total_missing;
 }
 
-std::vector<std::string> keys_of(const std::vector<PlannedCell>& cells) {
-  std::vector<std::string> keys;
-  for (const auto& c : cells) keys.push_back(c.key);
-  return keys;
+// One lock per results directory for every shard specification (.dspbench.lock): a full sweep
+// holds it alone, shards share it. Shards share a directory only with shards of the same count N
+// (the deal of cells differs between counts, so 1/2 beside 1/3 computes cells twice), and never
+// with the same shard twice. --collect computes nothing and takes no lock.
+std::vector<std::unique_ptr<DirectoryLock>> lock_results(const std::string& dir, int index, int count, bool collect,
+                                                         const std::string& what) {
+  std::vector<std::unique_ptr<DirectoryLock>> locks;
+  if (collect) return locks;
+  using Mode = DirectoryLock::Mode;
+  if (count == 1) {
+    locks.push_back(std::make_unique<DirectoryLock>(dir, ".dspbench.lock", what, Mode::exclusive));
+    return locks;
+  }
+  locks.push_back(std::make_unique<DirectoryLock>(dir, ".dspbench.lock", what, Mode::shared));
+  const std::string mine = ".dspbench.lock.shards-of-" + std::to_string(count);
+  locks.push_back(std::make_unique<DirectoryLock>(dir, mine, what, Mode::shared));
+  // Taken before looking, so of two sweeps with other counts starting together one sees the other.
+  const std::string prefix = ".dspbench.lock.shards-of-";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name == mine) continue;
+    const std::string holder = DirectoryLock::holder(dir, name);
+    DSP_DEMAND(holder.empty(), "results directory '" << dir << "' is in use by " << holder << " with another shard count ("
+                                                     << name.substr(prefix.size()) << ", lock " << dir << "/" << name
+                                                     << "); shards of one directory must all be I/" << count
+                                                     << " or all I/" << name.substr(prefix.size()));
+  }
+  locks.push_back(std::make_unique<DirectoryLock>(
+      dir, ".dspbench.lock.shard-" + std::to_string(index) + "-of-" + std::to_string(count), what, Mode::exclusive));
+  return locks;
 }
+
 }  // namespace
 
 Subcommand add_sweep(CLI::App& app) {
@@ -100,37 +130,40 @@ Subcommand add_sweep(CLI::App& app) {
             const auto mine = shard_cells(selected, shard_index, shard_count);
             if (a->dry_run) {
               std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
+              double peak = 0;
+              for (const auto& c : mine) peak = std::max(peak, estimated_peak_bytes(c.config, profile));
+              std::printf("peak memory: about %.1f GB per cell, %.1f GB at --jobs %d (this machine has %.1f GB)\n",
+                          peak / 1e9, peak * a->jobs / 1e9, a->jobs, physical_memory_bytes() / 1e9);
               return 0;
             }
+            if (!a->collect) demand_memory_for(mine, profile, a->jobs, a->profile);
             if (a->collect) {
               DSP_DEMAND(std::filesystem::is_directory(a->results),
                          "--results '" << a->results << "': no such directory (nothing to collect)");
             }
             // The tables at the end compare with the paper: a missing reported.csv fails before any cell runs.
             if (!a->no_paper) report::paper_numbers(true);
-            make_directories(a->results);
-            demand_writable_directory(a->results);  // now, not after the first cells have run
-            // Two sweeps of the same shard on one directory would compute every cell twice; other
-            // shards (their own lock) and --collect run beside it.
-            std::unique_ptr<DirectoryLock> lock;
-            if (!a->collect)
-              lock = std::make_unique<DirectoryLock>(
-                  a->results, shard_count > 1 ? ".dspbench.lock.shard-" + std::to_string(shard_index) + "-of-" +
-                                                    std::to_string(shard_count)
-                                              : std::string(".dspbench.lock"),
-                  "dspbench sweep --grid " + a->grid + " --profile " + profile.name + " --shard " + a->shard);
+            make_directories(a->results + "/cells");
+            // Every directory the sweep writes into, now, not after the first cells have run (a
+            // read-only cells/ or report/ was found only once the cells had trained).
+            demand_writable_directory(a->results);
+            for (const char* sub : {"cells", "artefacts", "tables", "report", "report/tables", "report/figures"})
+              if (std::filesystem::exists(a->results + "/" + sub)) demand_writable_directory(a->results + "/" + sub);
+            const auto locks = lock_results(a->results, shard_index, shard_count, a->collect,
+                                            "dspbench sweep --grid " + a->grid + " --profile " + profile.name + " --shard " + a->shard);
             SweepOptions options;
             options.results_dir = a->results;
             options.jobs = a->jobs;
             options.quiet = a->quiet;
             options.collect_only = a->collect;
             options.retry_failed = a->retry_failed;
-            const SweepSummary s = run_sweep(mine, keys_of(all), profile, options);
+            const SweepSummary s = run_sweep(mine, all, profile, options);
             std::printf("%d cells: %d cached, %d computed, %d failed, %d skipped", s.total, s.cached, s.computed,
                         s.failed, s.skipped);
             if (s.cached_failed) std::printf(", %d cached failures", s.cached_failed);
             if (s.retried) std::printf(", %d failures retried", s.retried);
-            if (s.recomputed_corrupt) std::printf(", %d corrupt files recomputed", s.recomputed_corrupt);
+            if (s.recomputed_corrupt)
+              std::printf(", %d corrupt files %s", s.recomputed_corrupt, a->collect ? "not collected" : "recomputed");
             if (s.stale_temporaries) std::printf(", %d stale temporaries removed", s.stale_temporaries);
             if (a->collect) std::printf(", %d missing", s.missing);
             std::printf("\n");

@@ -16,6 +16,7 @@
 #include "benchmark/grid_tables.hpp"
 #include "core/atomic_file.hpp"
 #include "core/cell_store.hpp"
+#include "core/csv_fields.hpp"
 #include "core/build_info.hpp"
 #include "core/text.hpp"
 #include "core/error.hpp"
@@ -52,27 +53,9 @@ std::string duration(double seconds) {
   return buffer;
 }
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cell += c;
-    } else if (c == '"') quoted = true;
-    else if (c == ',') cells.push_back(cell), cell.clear();
-    else cell += c;
-  }
-  cells.push_back(cell);
-  return cells;
-}
-
 std::string column_of(const std::string& header, const std::string& row, const std::string& name) {
-  const auto names = split_csv(header);
-  const auto values = split_csv(row);
+  const auto names = csv_fields(header);
+  const auto values = csv_fields(row);
   for (size_t i = 0; i < names.size() && i < values.size(); ++i)
     if (names[i] == name) return values[i];
   return "";
@@ -99,6 +82,20 @@ bool written_in_results(const std::string& target) {
       ".csv",  ".csv.meta.json",      ".filter.csv", ".filter.csv.meta.json", ".curve.csv", ".curve.csv.meta.json",
       ".resume", ".data.csv", ".data.csv.meta.json", ".tex", ".dat", ".gp", ".log", ".html", ".md"};
   return suffixes.count(target.substr(dot)) > 0;
+}
+}  // namespace
+
+namespace {
+// Whether a cached row is the cell it is filed under: its identifying columns are the planned
+// config's (a cell planted under a real key with another task or method is not).
+bool row_is_cell(const std::string& header, const std::string& row, const CellConfig& config) {
+  KeyValues identity = config.identity();
+  identity.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
+  for (const auto& [name, value] : identity) {
+    const std::string found = column_of(header, row, name);
+    if (!found.empty() && found != value) return false;
+  }
+  return true;
 }
 }  // namespace
 
@@ -131,7 +128,7 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   if (column_of(header, row, "config_hash") != key) return false;
   // A cell may have been planted by anyone who can write cells/: its names reach results.csv, and
   // from there file names and scripts, so one the registries do not know makes it corrupt.
-  const auto names = split_csv(header), values = split_csv(row);
+  const auto names = csv_fields(header), values = csv_fields(row);
   if (names.size() != values.size()) return false;
   const report::ResultNames known = result_names();
   for (size_t i = 0; i < names.size(); ++i)
@@ -173,16 +170,15 @@ std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_
 
 static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
-int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys) {
+int write_results_csv(const std::string& results_dir, const std::vector<PlannedCell>& grid) {
   const CellStore cells(results_dir);
-  std::vector<std::string> keys = grid_keys;
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::map<std::string, const CellConfig*> by_key;  // sorted, once each
+  for (const auto& c : grid) by_key.emplace(c.key, &c.config);
   std::string header, text;
   int rows = 0;
-  for (const auto& key : keys) {
+  for (const auto& [key, config] : by_key) {
     std::string h, row;
-    if (!read_cell_file(cells.row_path(key), key, h, row)) continue;
+    if (!read_cell_file(cells.row_path(key), key, h, row) || !row_is_cell(h, row, *config)) continue;
     if (header.empty()) header = h;
     if (h != header) continue;  // rows of another result format are not mixed in
     text += row + "\n";
@@ -192,7 +188,7 @@ int write_results_csv(const std::string& results_dir, const std::vector<std::str
   return rows;
 }
 
-SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<std::string>& grid_keys,
+SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<PlannedCell>& grid,
                        const Profile& profile, const SweepOptions& options) {
   SweepSummary summary;
   summary.total = static_cast<int>(cells.size());
@@ -216,7 +212,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     }
     const std::string path = store.row_path(c.key);
     std::string header, row;
-    if (read_cell_file(path, c.key, header, row)) {
+    if (read_cell_file(path, c.key, header, row) && row_is_cell(header, row, c.config)) {
       if (cell_status(header, row) == "ok") {
         ++summary.cached;
         continue;
@@ -231,7 +227,9 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       ++summary.retried;
     } else if (file_exists(path)) {
       ++summary.recomputed_corrupt;
-      if (!options.quiet) std::fprintf(stderr, "sweep: %s (or its filter log) is partial, corrupt or missing; recomputing\n", path.c_str());
+      if (!options.quiet)
+        std::fprintf(stderr, "sweep: %s (or its filter log) is partial, corrupt, missing or not this cell's row; %s\n",
+                     path.c_str(), options.collect_only ? "not collected (--collect computes nothing)" : "recomputing");
     }
     if (options.collect_only) {
       ++summary.missing;
@@ -287,6 +285,11 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot
+      // A row the cache cannot read back would be recomputed by every rerun, which then exits 0.
+      std::string written_header, written_row;
+      DSP_DEMAND(read_cell_file(row_path, cell.key, written_header, written_row),
+                 "its cell file '" << row_path << "' was written but does not read back as the cell (a value the CSV "
+                                   << "cannot hold?)");
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
       failure = e.what();
@@ -300,7 +303,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   });
   summary.failed = static_cast<int>(summary.failures.size()) - summary.cached_failed;
   std::sort(summary.failures.begin(), summary.failures.end());
-  summary.results_rows = write_results_csv(options.results_dir, grid_keys);
+  summary.results_rows = write_results_csv(options.results_dir, grid);
   return summary;
 }
 

@@ -44,12 +44,13 @@ std::string filter_log_path(const std::string& cell_path);
 std::string curve_path(const std::string& cell_path);
 
 // Runs every runnable cell of `cells` not yet cached, keeps going past failures, then writes
-// results_dir/results.csv: every finished row whose key is in `grid_keys`, sorted by key —
-// whichever process (shard, node) computed it.
-SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<std::string>& grid_keys,
+// results_dir/results.csv: every finished row of a cell of `grid` (the whole grid's cells),
+// sorted by key — whichever process (shard, node) computed it.
+SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<PlannedCell>& grid,
                        const Profile& profile, const SweepOptions& options);
-// The merge step alone; returns the number of rows written.
-int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys);
+// The merge step alone; returns the number of rows written. A cell file whose row is not the
+// planned cell's (one planted under a real key with another task) is left out.
+int write_results_csv(const std::string& results_dir, const std::vector<PlannedCell>& grid);
 
 // The --dry-run text: per-artefact runnable/skipped counts and estimated CPU-hours.
 std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cells, const Profile& profile,

@@ -91,15 +91,11 @@ TEST(RegisteredMethod, AppearsInResultsAndInAnArtefactTable) {
   const Profile profile = parse_profile(kProfile, "registered_method.toml");
   const std::vector<PlannedCell> cells = plan_cells(grid, profile);
   ASSERT_EQ(cells.size(), 2u);
-  std::vector<std::string> keys;
-  for (const auto& c : cells) {
-    EXPECT_EQ(c.skip_reason, "");
-    keys.push_back(c.key);
-  }
+  for (const auto& c : cells) EXPECT_EQ(c.skip_reason, "");
   SweepOptions options;
   options.results_dir = test_support::fresh_temp_dir("dspbench_registered_method");
   options.quiet = true;
-  const SweepSummary summary = run_sweep(cells, keys, profile, options);
+  const SweepSummary summary = run_sweep(cells, cells, profile, options);
   EXPECT_EQ(summary.computed, 2);
   EXPECT_EQ(summary.failed, 0);
 
