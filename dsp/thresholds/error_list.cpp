@@ -6,6 +6,10 @@
 #include <sstream>
 #include <optional>
 
+// Synchronous reads: error lists are small, and a reader thread costs more than it saves.
+#define CSV_IO_NO_THREAD
+#include "core/csv_reader.hpp"
+
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
@@ -27,14 +31,13 @@ std::string_view unquote(std::string_view s) {
   return trim(s);
 }
 
-std::vector<std::string_view> split_commas(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(unquote(line.substr(start, comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
+// The number of comma-separated fields of a CSV line, commas inside double quotes not counted.
+std::size_t csv_field_count(std::string_view line) {
+  std::size_t fields = 1;
+  bool quoted = false;
+  for (const char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) ++fields;
   }
   return fields;
 }
@@ -61,47 +64,62 @@ ErrorList read_error_list_with_lines(const std::string& path) {
 }
 
 ErrorList parse_error_list(const std::string& file_text, const std::string& path) {
-  // A list the suite wrote carries a dspbench header line (checked, then skipped); a user's need not.
-  std::size_t line_number = 0;
-  std::string text = file_text;
-  if (file_format::looks_sealed(file_text)) {
-    text = file_format::unseal(file_text, path, "");
-    line_number = 1;
-  }
-  std::istringstream in(text);
   ErrorList list;
   list.path = path;
+  DSP_DEMAND(file_text.find_first_not_of(" \t\r\n") != std::string::npos, "error list '" << path << "' is empty (no values)");
+  // The one sidecar and header-line check every input gets (`stats --scores` too): a list the
+  // suite wrote is checked, a user's bare one read as it is.
+  int header_lines = 0;
+  const std::string text = file_format::unseal_input(file_text, path, &header_lines);
 
-  // Column to read: unset until the first non-blank line decides between plain and CSV.
-  std::optional<std::size_t> column;
-  std::size_t header_columns = 1;
+  // The first non-blank line decides: a CSV header with a column 'error', or one number per line.
+  std::istringstream lines(text);
   std::string raw;
-  while (std::getline(in, raw)) {
-    ++line_number;
-    const std::string_view line = trim(raw);
-    if (line.empty()) continue;
-    const std::vector<std::string_view> fields = split_commas(line);
-    if (!column) {
-      for (std::size_t i = 0; i < fields.size(); ++i)
-        if (fields[i] == "error") column = i;
-      if (column) {
-        header_columns = fields.size();
-        continue;  // a header line carries no value
-      }
-      DSP_DEMAND(fields.size() == 1,
-                 path << ":" << line_number << ": " << fields.size()
-                      << " comma-separated columns but no header column named 'error'");
-      column = 0;
+  std::size_t first_line = 0;
+  while (std::getline(lines, raw) && trim(raw).empty()) ++first_line;
+  ++first_line;
+  const std::string_view first = trim(raw);
+  const std::size_t columns = csv_field_count(first);
+  bool has_error_column = false, quoted = false;
+  for (std::size_t start = 0, i = 0; i <= first.size(); ++i) {
+    if (i < first.size() && first[i] == '"') quoted = !quoted;
+    if (i == first.size() || (first[i] == ',' && !quoted)) {
+      has_error_column = has_error_column || unquote(first.substr(start, i - start)) == "error";
+      start = i + 1;
     }
-    DSP_DEMAND(fields.size() > *column,
-               path << ":" << line_number << ": expected " << header_columns
-                    << " columns (the header's), got " << fields.size());
-    const std::string_view token = fields[*column];
+  }
+
+  auto add = [&](std::string_view token, std::size_t line) {
     const std::optional<double> value = parse_finite(token);
-    DSP_DEMAND(value.has_value(),
-               path << ":" << line_number << ": '" << token << "' is not a finite number");
+    DSP_DEMAND(value.has_value(), path << ":" << line << ": '" << token << "' is not a finite number");
     list.values.push_back(*value);
-    list.lines.push_back(line_number);
+    list.lines.push_back(line);
+  };
+  if (has_error_column) {
+    // The CSV reader of every other input (results, scores): quoted fields may hold commas, and
+    // every row must have the header's number of fields.
+    try {
+      io::CSVReader<1, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>, io::throw_on_overflow,
+                    io::empty_line_comment>
+          in(path.c_str(), text.data(), text.data() + text.size());
+      in.read_header(io::ignore_extra_column, "error");
+      std::string token;
+      while (in.read_row(token)) add(trim(token), in.get_file_line() + header_lines);
+    } catch (const io::error::too_few_columns& e) {
+      DSP_FAIL(path << ":" << e.file_line + header_lines << ": expected " << columns << " columns (the header's), got fewer");
+    } catch (const io::error::too_many_columns& e) {
+      DSP_FAIL(path << ":" << e.file_line + header_lines << ": expected " << columns << " columns (the header's), got more");
+    } catch (const io::error::base& e) {
+      DSP_FAIL("cannot read error list '" << path << "': " << e.what());
+    }
+  } else {
+    DSP_DEMAND(columns == 1, path << ":" << first_line + header_lines << ": " << columns
+                                  << " comma-separated columns but no header column named 'error'");
+    std::istringstream in(text);
+    for (std::size_t line_number = 1; std::getline(in, raw); ++line_number) {
+      const std::string_view token = unquote(raw);
+      if (!token.empty()) add(token, line_number + header_lines);
+    }
   }
   DSP_DEMAND(!list.values.empty(), "error list '" << path << "' is empty (no values)");
   return list;
