@@ -9,29 +9,86 @@
 #include <sstream>
 
 #include "core/atomic_file.hpp"
+#include "core/csv_fields.hpp"
 #include "core/error.hpp"
+#include "core/file_format.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
 
 namespace dspbench::report {
 
 namespace {
+// Every axis of a cell but the seed: a set holding both readings of a filter (filter_clean) keeps
+// them apart instead of pairing one's seeds with the other's.
 struct Key {
   std::string task, method, noise, threshold, mode;
   int clean = 0, perturbed = 0;
-  auto tie() const { return std::tie(task, method, clean, perturbed, noise, threshold, mode); }
+  bool filter_clean = false;
+  auto tie() const { return std::tie(task, method, clean, perturbed, noise, threshold, mode, filter_clean); }
   bool operator<(const Key& o) const { return tie() < o.tie(); }
   std::string label() const {
     return "task=" + task + " method=" + method + " clean=" + std::to_string(clean) +
-           " perturbed=" + std::to_string(perturbed) + " noise=" + noise + " threshold=" + threshold + " mode=" + mode;
+           " perturbed=" + std::to_string(perturbed) + " noise=" + noise + " threshold=" + threshold + " mode=" + mode +
+           (filter_clean ? " filter_clean=true" : "");  // the default reading keeps the label (and its streams)
   }
 };
 using Cells = std::map<Key, std::map<uint64_t, double>>;  // cell → seed → score
 
 Cells group(const std::vector<ResultRecord>& results) {
   Cells out;
-  for (const auto& r : results) out[{r.task, r.method, r.noise, r.threshold, r.mode, r.clean, r.perturbed}][r.seed] = r.success_rate;
+  for (const auto& r : results)
+    out[{r.task, r.method, r.noise, r.threshold, r.mode, r.clean, r.perturbed, r.filter_clean}][r.seed] = r.success_rate;
   return out;
+}
+
+// The profile.* columns that decide a row's numbers, column → the values a results file holds:
+// all but the seeds and eval_every (success along training leaves the final row unchanged) and
+// the name (nightly's schedule is the reference set's under another name).
+std::map<std::string, std::set<std::string>> schedule_of(const std::string& path) {
+  std::istringstream in(file_format::read_sealed(path, "results"));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> names = csv_fields(line);
+  std::vector<size_t> columns;
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i].rfind("profile.", 0) == 0 && names[i] != "profile.seeds" && names[i] != "profile.eval_every") columns.push_back(i);
+  std::map<std::string, std::set<std::string>> out;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> values = csv_fields(line);
+    for (size_t i : columns)
+      if (i < values.size()) out[names[i]].insert(values[i]);
+  }
+  return out;
+}
+
+std::string joined(const std::set<std::string>& values) {
+  std::string out;
+  for (const auto& v : values) out += (out.empty() ? "" : ", ") + v;
+  return out;
+}
+
+// Refuses two sides (or one side) whose rows ran different schedules: a smoke run against a
+// 24k-step baseline reads as "0 regressions" or as a regression that is only the schedule.
+void demand_one_schedule(const std::string& baseline_dir, const std::string& candidate_dir,
+                         const std::vector<ResultRecord>& base, const std::vector<ResultRecord>& cand) {
+  const auto b = schedule_of(baseline_dir + "/results.csv"), c = schedule_of(candidate_dir + "/results.csv");
+  for (const auto& side : {std::make_pair(&b, &baseline_dir), std::make_pair(&c, &candidate_dir)})
+    for (const auto& entry : *side.first) {
+      const std::string column = entry.first, values = joined(entry.second);
+      DSP_DEMAND(entry.second.size() == 1, "compare: '" << *side.second << "/results.csv' mixes profiles: " << column
+                                                        << " is " << values << " in different rows");
+    }
+  const std::string base_name = base.empty() ? "" : base.front().profile, cand_name = cand.empty() ? "" : cand.front().profile;
+  for (const auto& entry : b) {
+    const auto other = c.find(entry.first);
+    if (other == c.end()) continue;  // a file without the column (written before it existed)
+    const std::string column = entry.first, base_value = joined(entry.second), cand_value = joined(other->second);
+    DSP_DEMAND(base_value == cand_value,
+               "compare: the baseline (profile '" << base_name << "') and the candidate (profile '" << cand_name
+                                                  << "') ran different schedules: " << column << " is " << base_value
+                                                  << " in " << baseline_dir << "/results.csv and " << cand_value << " in "
+                                                  << candidate_dir << "/results.csv; compare runs of one profile");
+  }
 }
 
 std::vector<double> values(const std::map<uint64_t, double>& by_seed) {
@@ -203,6 +260,7 @@ ResultRecord record_of(const Key& k) {
   r.mode = k.mode;
   r.clean = k.clean;
   r.perturbed = k.perturbed;
+  r.filter_clean = k.filter_clean;
   return r;
 }
 }  // namespace
@@ -211,47 +269,97 @@ std::vector<ArtefactVerdict> artefact_gate(const std::vector<CellRuns>& cells, c
   return run_gate(cells, options).artefacts;
 }
 
+namespace {
+// A benchmark's repetitions in one Google Benchmark JSON file.
+struct Timings {
+  std::vector<double> times;  // real_time of each repetition
+  std::string unit = "ns";
+  std::string error;          // error_message of a repetition that errored (error_occurred)
+};
+
+// name → timings; every field is type-checked, naming the file and the benchmark.
+std::map<std::string, Timings> read_benchmarks(const std::string& path) {
+  DSP_DEMAND(file_exists(path), "cannot read benchmark results '" << path << "': no such file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    DSP_FAIL("cannot read benchmark results '" << path << "': " << e.what());
+  }
+  DSP_DEMAND(j.is_object() && j.contains("benchmarks") && j["benchmarks"].is_array(),
+             "cannot read benchmark results '" << path << "': no 'benchmarks' array (run with --benchmark_format=json)");
+  std::map<std::string, Timings> out;
+  size_t index = 0;
+  for (const auto& b : j["benchmarks"]) {
+    const std::string at = "'" + path + "': benchmarks[" + std::to_string(index++) + "]";
+    DSP_DEMAND(b.is_object(), at << " is " << b.type_name() << ", not an object");
+    auto text_of = [&](const char* key, const std::string& fallback) {
+      if (!b.contains(key)) return fallback;
+      DSP_DEMAND(b[key].is_string(), at << ": '" << key << "' must be a string, got " << b[key].type_name());
+      return b[key].get<std::string>();
+    };
+    if (text_of("run_type", "iteration") == "aggregate") continue;
+    const std::string name = text_of("run_name", text_of("name", ""));
+    DSP_DEMAND(!name.empty(), at << " has no 'name'");
+    Timings& t = out[name];
+    t.unit = text_of("time_unit", "ns");
+    if (b.contains("error_occurred")) {
+      DSP_DEMAND(b["error_occurred"].is_boolean(), at << " ('" << name << "'): 'error_occurred' must be true or false, got "
+                                                      << b["error_occurred"].type_name());
+      if (b["error_occurred"].get<bool>()) t.error = text_of("error_message", "no message");
+    }
+    if (!t.error.empty() && !b.contains("real_time")) {
+      t.times.push_back(0);  // an errored run need not say how long it took
+      continue;
+    }
+    DSP_DEMAND(b.contains("real_time") && b["real_time"].is_number(),
+               at << " ('" << name << "'): 'real_time' must be a number, got "
+                  << (b.contains("real_time") ? b["real_time"].type_name() : "nothing"));
+    t.times.push_back(b["real_time"].get<double>());
+  }
+  return out;
+}
+}  // namespace
+
 std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json, const std::string& candidate_json,
                                                 double tolerance) {
-  auto load = [](const std::string& path) {
-    DSP_DEMAND(file_exists(path), "cannot read benchmark results '" << path << "': no such file");
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(read_file(path));
-    } catch (const nlohmann::json::exception& e) {
-      DSP_FAIL("cannot read benchmark results '" << path << "': " << e.what());
-    }
-    DSP_DEMAND(j.contains("benchmarks") && j["benchmarks"].is_array(),
-               "cannot read benchmark results '" << path << "': no 'benchmarks' array (run with --benchmark_format=json)");
-    // name → (times of the repetitions, unit); the fastest repetition is compared, since load
-    // on the machine only ever adds time.
-    std::map<std::string, std::pair<std::vector<double>, std::string>> out;
-    for (const auto& b : j["benchmarks"]) {
-      if (b.value("run_type", "iteration") == "aggregate") continue;
-      const std::string name = b.value("run_name", b.value("name", ""));
-      auto& e = out[name];
-      e.first.push_back(b.value("real_time", 0.0));
-      e.second = b.value("time_unit", "ns");
-    }
-    return out;
-  };
-  const auto base = load(baseline_json);
-  const auto cand = load(candidate_json);
+  const auto base = read_benchmarks(baseline_json);
+  const auto cand = read_benchmarks(candidate_json);
+  auto fastest = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
   std::vector<SpeedComparison> out;
-  for (const auto& [name, b] : base) {
-    const auto it = cand.find(name);
-    if (it == cand.end()) continue;
-    auto fastest = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
+  for (const auto& entry : base) {
+    const std::string name = entry.first;
+    const Timings& b = entry.second;
     SpeedComparison s;
     s.name = name;
-    s.baseline = fastest(b.first);
-    s.candidate = fastest(it->second.first);
-    s.unit = b.second;
-    DSP_DEMAND(it->second.second == b.second, "benchmark '" << name << "' is timed in " << b.second << " in "
-                                                            << baseline_json << " but in " << it->second.second << " in "
-                                                            << candidate_json);
-    s.ratio = s.baseline > 0 ? s.candidate / s.baseline : 1.0;
-    s.regression = s.ratio > 1.0 + tolerance;
+    s.unit = b.unit;
+    s.baseline = fastest(b.times);
+    const auto it = cand.find(name);
+    // A benchmark the candidate lost, or one that failed or timed nothing, is a regression, as a
+    // lost cell is; never "ok".
+    if (it == cand.end()) {
+      s.regression = true;
+      s.note = "missing in " + candidate_json;
+    } else if (!it->second.error.empty()) {
+      s.regression = true;
+      s.note = "errored in " + candidate_json + ": " + it->second.error;
+    } else if (!(fastest(it->second.times) > 0) || !std::isfinite(fastest(it->second.times))) {
+      s.regression = true;
+      s.candidate = fastest(it->second.times);
+      s.note = "non-positive time in " + candidate_json;
+    } else {
+      const Timings& c = it->second;
+      s.candidate = fastest(c.times);
+      DSP_DEMAND(c.unit == b.unit, "benchmark '" << name << "' is timed in " << b.unit << " in " << baseline_json << " but in "
+                                                 << c.unit << " in " << candidate_json);
+      if (!b.error.empty() || !(s.baseline > 0) || !std::isfinite(s.baseline)) {
+        s.note = "not compared: the baseline's run errored or timed nothing (" + baseline_json + ")";
+        s.ratio = 1.0;
+      } else {
+        s.ratio = s.candidate / s.baseline;
+        s.regression = s.ratio > 1.0 + tolerance;
+      }
+    }
     out.push_back(s);
   }
   return out;
@@ -259,9 +367,12 @@ std::vector<SpeedComparison> compare_benchmarks(const std::string& baseline_json
 
 Comparison compare_results(const std::string& baseline_dir, const std::string& candidate_dir,
                            const CompareOptions& options) {
-  const Cells base = group(read_results(baseline_dir + "/results.csv", options.names));
-  const Cells cand = group(read_results(candidate_dir + "/results.csv", options.names));
-  DSP_DEMAND(!base.empty(), "baseline '" << baseline_dir << "/results.csv' has no result rows");
+  const std::vector<ResultRecord> base_rows = read_results(baseline_dir + "/results.csv", options.names);
+  const std::vector<ResultRecord> cand_rows = read_results(candidate_dir + "/results.csv", options.names);
+  DSP_DEMAND(!base_rows.empty(), "baseline '" << baseline_dir << "/results.csv' has no result rows");
+  demand_one_schedule(baseline_dir, candidate_dir, base_rows, cand_rows);
+  const Cells base = group(base_rows);
+  const Cells cand = group(cand_rows);
   Comparison out;
   out.alpha = options.alpha;
   const Rng root(options.seed);
@@ -358,8 +469,12 @@ std::string comparison_text(const Comparison& c) {
     out << line;
   }
   for (const auto& s : c.speed) {
-    std::snprintf(line, sizeof line, "speed        %-11s %s: %.1f -> %.1f %s (x%.2f)\n",
-                  s.regression ? "regression" : "ok", s.name.c_str(), s.baseline, s.candidate, s.unit.c_str(), s.ratio);
+    if (!s.note.empty())
+      std::snprintf(line, sizeof line, "speed        %-11s %s: %s\n", s.regression ? "regression" : "", s.name.c_str(),
+                    s.note.c_str());
+    else
+      std::snprintf(line, sizeof line, "speed        %-11s %s: %.1f -> %.1f %s (x%.2f)\n",
+                    s.regression ? "regression" : "ok", s.name.c_str(), s.baseline, s.candidate, s.unit.c_str(), s.ratio);
     out << line;
   }
   if (!c.speed_note.empty()) out << c.speed_note << "\n";
@@ -400,7 +515,7 @@ std::string comparison_json(const Comparison& c) {
   j["speed"] = nlohmann::ordered_json::array();
   for (const auto& s : c.speed)
     j["speed"].push_back({{"name", s.name}, {"baseline", s.baseline}, {"candidate", s.candidate}, {"unit", s.unit},
-                          {"ratio", s.ratio}, {"regression", s.regression}});
+                          {"ratio", s.ratio}, {"regression", s.regression}, {"note", s.note}});
   if (!c.speed_note.empty()) j["speed_note"] = c.speed_note;
   return j.dump(2) + "\n";
 }

@@ -78,6 +78,7 @@ struct SpeedComparison {
   std::string unit;
   double ratio = 0;  // candidate / baseline
   bool regression = false;
+  std::string note;  // why no ratio: missing, errored or not timed in the candidate (a regression), or the baseline unusable
 };
 
 struct Comparison {

@@ -47,6 +47,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   const std::string table_dir = out_dir + "/tables", fig_dir = out_dir + "/figures";
   make_directories(table_dir);
   make_directories(fig_dir);
+  // Scratch directories of a page that was killed while gnuplot ran (nothing else is removed).
+  remove_stale_temporaries(fig_dir, [](const std::string&) { return false; });
 
   // ---- tables
   std::ostringstream tables_html;

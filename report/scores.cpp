@@ -10,11 +10,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/rng.hpp"
+#include "core/text.hpp"
 
 namespace dspbench::report {
 
@@ -57,8 +59,10 @@ std::map<std::string, MethodScores> parse_scores(const std::string& file_text, c
     double score;
     unsigned line;
   };
-  // method → task → runs
+  // method → task → runs, and the line of each (method, task, seed): a repeat is found in one
+  // lookup, not by scanning the task's earlier runs (quadratic in a long file).
   std::map<std::string, std::map<std::string, std::vector<Entry>>> raw;
+  std::map<std::string, std::map<std::string, std::unordered_map<uint64_t, unsigned>>> seen;
   try {
     io::CSVReader<4, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>> in(path.c_str(), text.data(),
                                                                                     text.data() + text.size());
@@ -68,16 +72,19 @@ std::map<std::string, MethodScores> parse_scores(const std::string& file_text, c
       const unsigned line = in.get_file_line() + header_lines;
       DSP_DEMAND(!method.empty(), path << ":" << line << ": empty method");
       DSP_DEMAND(!task.empty(), path << ":" << line << ": empty task");
+      // Names become JSON keys (--json), which must be UTF-8.
+      DSP_DEMAND(text::is_utf8(method), path << ":" << line << ": method '" << text::printable(method) << "' is not valid UTF-8");
+      DSP_DEMAND(text::is_utf8(task), path << ":" << line << ": task '" << text::printable(task) << "' is not valid UTF-8");
       uint64_t seed = 0;
       DSP_DEMAND(parse_seed(seed_text, seed), path << ":" << line << ": seed '" << seed_text << "' is not a non-negative integer");
       double score = 0;
       DSP_DEMAND(parse_double(score_text, score), path << ":" << line << ": score '" << score_text << "' is not a number");
       DSP_DEMAND(std::isfinite(score), path << ":" << line << ": score '" << score_text << "' is not finite");
-      auto& runs = raw[method][task];
-      for (const auto& e : runs)
-        DSP_DEMAND(e.seed != seed, path << ":" << line << ": method '" << method << "', task '" << task << "', seed "
-                                        << seed << " repeats line " << e.line);
-      runs.push_back({seed, score, line});
+      const auto [earlier, first] = seen[method][task].emplace(seed, line);
+      const unsigned earlier_line = earlier->second;
+      DSP_DEMAND(first, path << ":" << line << ": method '" << method << "', task '" << task << "', seed " << seed
+                             << " repeats line " << earlier_line);
+      raw[method][task].push_back({seed, score, line});
     }
   } catch (const io::error::base& e) {
     DSP_FAIL("cannot read scores '" << path << "': " << e.what());

@@ -85,18 +85,18 @@ TEST(InputTypes, AbsurdSizesAreRefusedUpFrontWithTheirBound) {
       dir);
 }
 
-// Whatever escapes a subcommand is a message and exit 2 from main's one handler: here a
-// standard exception the reader does not translate (nlohmann's type_error for a string where a
-// benchmark time belongs), which used to abort.
+// Whatever escapes a subcommand is a message and exit 2 from main's one handler. A string where a
+// benchmark time belongs used to reach it as nlohmann's type_error ("type must be number, but is
+// string"); since issue 30 (case 14) the reader names the file, the benchmark and the field.
 TEST(InputTypes, AnyExceptionIsAMessageAndExitStatusTwo) {
   const std::string dir = temp_dir("handler");
   ASSERT_EQ(run(kTrain + " --clean 2 --seed 1 --out " + dir + "/results.csv").exit_code, 0);
   write_file_atomically(dir + "/micro.json", "{\"benchmarks\": [{\"name\": \"BM_X\", \"real_time\": \"fast\"}]}\n");
   expect_error({{"compare --baseline " + dir + " --candidate " + dir + " --reps 100",
-                 "dspbench: error: nlohmann::"}},
+                 "dspbench: error: '" + dir + "/micro.json': benchmarks[0] ('BM_X'): 'real_time' must be a number, got string"}},
                dir);
   const CommandResult r = run("compare --baseline " + dir + " --candidate " + dir + " --reps 100");
-  EXPECT_NE(r.out.find("type must be number, but is string"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("nlohmann"), std::string::npos) << r.out;
 }
 
 // ---- item 7: seeds are exactly what was typed, or an error

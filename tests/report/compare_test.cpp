@@ -189,9 +189,13 @@ TEST(Compare, SpeedFromGoogleBenchmarkJson) {
                                 {"real_time", 194.7}, {"time_unit", "us"}});
   write_file_atomically(dir + "/reps.json", reps.dump());
   const auto r = compare_benchmarks(bench("a.json", 100), dir + "/reps.json", 0.25);
-  ASSERT_EQ(r.size(), 1u);
-  EXPECT_DOUBLE_EQ(r[0].candidate, 104.0);
-  EXPECT_FALSE(r[0].regression);
+  ASSERT_EQ(r.size(), 2u);  // map order: BM_EnvStep, then BM_Stage1Step
+  EXPECT_DOUBLE_EQ(r[1].candidate, 104.0);
+  EXPECT_FALSE(r[1].regression);
+  // A benchmark the candidate lost is a regression (issue 30, case 9), as a lost cell is.
+  EXPECT_EQ(r[0].name, "BM_EnvStep");
+  EXPECT_TRUE(r[0].regression);
+  EXPECT_EQ(r[0].note, "missing in " + dir + "/reps.json");
   write_file_atomically(dir + "/bad.json", "{\"x\": 1}");
   try {
     compare_benchmarks(dir + "/bad.json", dir + "/a.json", 0.25);
