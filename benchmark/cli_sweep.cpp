@@ -143,10 +143,11 @@ Subcommand add_sweep(CLI::App& app) {
             }
             // The tables at the end compare with the paper: a missing reported.csv fails before any cell runs.
             if (!a->no_paper) report::paper_numbers(true);
-            make_directories(a->results + "/cells");
+            make_directories(a->results);
             // Every directory the sweep writes into, now, not after the first cells have run (a
             // read-only cells/ or report/ was found only once the cells had trained).
             demand_writable_directory(a->results);
+            make_directories(a->results + "/cells");
             for (const char* sub : {"cells", "artefacts", "tables", "report", "report/tables", "report/figures"})
               if (std::filesystem::exists(a->results + "/" + sub)) demand_writable_directory(a->results + "/" + sub);
             const auto locks = lock_results(a->results, shard_index, shard_count, a->collect,

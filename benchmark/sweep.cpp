@@ -83,9 +83,7 @@ bool written_in_results(const std::string& target) {
       ".resume", ".data.csv", ".data.csv.meta.json", ".tex", ".dat", ".gp", ".log", ".html", ".md"};
   return suffixes.count(target.substr(dot)) > 0;
 }
-}  // namespace
 
-namespace {
 // Whether a cached row is the cell it is filed under: its identifying columns are the planned
 // config's (a cell planted under a real key with another task or method is not).
 bool row_is_cell(const std::string& header, const std::string& row, const CellConfig& config) {
