@@ -16,7 +16,9 @@
 #include "benchmark/grid_tables.hpp"
 #include "core/atomic_file.hpp"
 #include "core/cell_store.hpp"
+#include "core/csv_fields.hpp"
 #include "core/build_info.hpp"
+#include "core/text.hpp"
 #include "core/error.hpp"
 #include "core/fault.hpp"
 #include "core/file_format.hpp"
@@ -51,27 +53,9 @@ std::string duration(double seconds) {
   return buffer;
 }
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  bool quoted = false;
-  for (size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cell += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cell += c;
-    } else if (c == '"') quoted = true;
-    else if (c == ',') cells.push_back(cell), cell.clear();
-    else cell += c;
-  }
-  cells.push_back(cell);
-  return cells;
-}
-
 std::string column_of(const std::string& header, const std::string& row, const std::string& name) {
-  const auto names = split_csv(header);
-  const auto values = split_csv(row);
+  const auto names = csv_fields(header);
+  const auto values = csv_fields(row);
   for (size_t i = 0; i < names.size() && i < values.size(); ++i)
     if (names[i] == name) return values[i];
   return "";
@@ -93,6 +77,32 @@ std::string cell_sibling(const std::string& cell_path, const std::string& suffix
   const std::string csv = CellStore::kRowSuffix;
   const bool ends_csv = cell_path.size() >= csv.size() && cell_path.compare(cell_path.size() - csv.size(), csv.size(), csv) == 0;
   return (ends_csv ? cell_path.substr(0, cell_path.size() - csv.size()) : cell_path) + suffix;
+}
+
+// Whether `target` is a file the suite writes in a results directory (a cell's files, results.csv,
+// an artefact, a table, a figure's data, script or log, the page, the writability probe): the
+// only temporaries a sweep removes there.
+bool written_in_results(const std::string& target) {
+  if (target == ".dspbench_probe") return true;
+  const size_t dot = target.find('.');
+  if (dot == std::string::npos || !text::is_plain_name(target.substr(0, dot))) return false;
+  static const std::set<std::string> suffixes = {
+      ".csv",  ".csv.meta.json",      ".filter.csv", ".filter.csv.meta.json", ".curve.csv", ".curve.csv.meta.json",
+      ".resume", ".data.csv", ".data.csv.meta.json", ".tex", ".dat", ".gp", ".log", ".html", ".md",
+      ".diagnosis.csv", ".diagnosis.csv.meta.json"};
+  return suffixes.count(target.substr(dot)) > 0;
+}
+
+// Whether a cached row is the cell it is filed under: its identifying columns are the planned
+// config's (a cell planted under a real key with another task or method is not).
+bool row_is_cell(const std::string& header, const std::string& row, const CellConfig& config) {
+  KeyValues identity = config.identity();
+  identity.emplace_back("filter_clean", config.filter_clean ? "true" : "false");
+  for (const auto& [name, value] : identity) {
+    const std::string found = column_of(header, row, name);
+    if (!found.empty() && found != value) return false;
+  }
+  return true;
 }
 }  // namespace
 
@@ -123,6 +133,14 @@ bool read_cell_file(const std::string& path, const std::string& key, std::string
   row = body.substr(first + 1, second - first - 1);
   if (row.empty()) return false;
   if (column_of(header, row, "config_hash") != key) return false;
+  // A cell may have been planted by anyone who can write cells/: its names reach results.csv, and
+  // from there file names and scripts, so one the registries do not know makes it corrupt.
+  const auto names = csv_fields(header), values = csv_fields(row);
+  if (names.size() != values.size()) return false;
+  const report::ResultNames known = result_names();
+  for (size_t i = 0; i < names.size(); ++i)
+    for (const char* column : {"task", "method", "noise", "threshold", "mode", "status", "profile"})
+      if (names[i] == column && !report::result_name_problem(column, values[i], known).empty()) return false;
   // A cell is one unit with its filter log: a row that logged its filter (filter_recall is set)
   // without a readable, intact log is not finished.
   // So is a row whose profile evaluated along training (profile.eval_every) without its curve.
@@ -156,16 +174,15 @@ std::string curve_path(const std::string& cell_path) { return cell_sibling(cell_
 
 static std::string cell_status(const std::string& header, const std::string& row) { return column_of(header, row, "status"); }
 
-int write_results_csv(const std::string& results_dir, const std::vector<std::string>& grid_keys) {
+int write_results_csv(const std::string& results_dir, const std::vector<PlannedCell>& grid) {
   const CellStore cells(results_dir);
-  std::vector<std::string> keys = grid_keys;
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::map<std::string, const CellConfig*> by_key;  // sorted, once each
+  for (const auto& c : grid) by_key.emplace(c.key, &c.config);
   std::string header, text;
   int rows = 0;
-  for (const auto& key : keys) {
+  for (const auto& [key, config] : by_key) {
     std::string h, row;
-    if (!read_cell_file(cells.row_path(key), key, h, row)) continue;
+    if (!read_cell_file(cells.row_path(key), key, h, row) || !row_is_cell(h, row, *config)) continue;
     if (header.empty()) header = h;
     if (h != header) continue;  // rows of another result format are not mixed in
     text += row + "\n";
@@ -175,7 +192,7 @@ int write_results_csv(const std::string& results_dir, const std::vector<std::str
   return rows;
 }
 
-SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<std::string>& grid_keys,
+SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<PlannedCell>& grid,
                        const Profile& profile, const SweepOptions& options) {
   SweepSummary summary;
   summary.total = static_cast<int>(cells.size());
@@ -186,7 +203,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   for (const std::string& dir : {options.results_dir, cell_dir, options.results_dir + "/artefacts",
                                  options.results_dir + "/tables", options.results_dir + "/report",
                                  options.results_dir + "/report/tables", options.results_dir + "/report/figures"})
-    summary.stale_temporaries += remove_stale_temporaries(dir);
+    summary.stale_temporaries += remove_stale_temporaries(dir, written_in_results);
 
   std::vector<int> todo;
   double todo_cost = 0;
@@ -199,7 +216,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
     }
     const std::string path = store.row_path(c.key);
     std::string header, row;
-    if (read_cell_file(path, c.key, header, row)) {
+    if (read_cell_file(path, c.key, header, row) && row_is_cell(header, row, c.config)) {
       if (cell_status(header, row) == "ok") {
         ++summary.cached;
         continue;
@@ -214,7 +231,9 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       ++summary.retried;
     } else if (file_exists(path)) {
       ++summary.recomputed_corrupt;
-      if (!options.quiet) std::fprintf(stderr, "sweep: %s (or its filter log) is partial, corrupt or missing; recomputing\n", path.c_str());
+      if (!options.quiet)
+        std::fprintf(stderr, "sweep: %s (or its filter log) is partial, corrupt, missing or not this cell's row; %s\n",
+                     path.c_str(), options.collect_only ? "not collected (--collect computes nothing)" : "recomputing");
     }
     if (options.collect_only) {
       ++summary.missing;
@@ -272,6 +291,11 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
       write_files_atomically(files);
       std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot
+      // A row the cache cannot read back would be recomputed by every rerun, which then exits 0.
+      std::string written_header, written_row;
+      DSP_DEMAND(read_cell_file(row_path, cell.key, written_header, written_row),
+                 "its cell file '" << row_path << "' was written but does not read back as the cell (a value the CSV "
+                                   << "cannot hold?)");
       if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
     } catch (const std::exception& e) {
       failure = e.what();
@@ -285,7 +309,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
   });
   summary.failed = static_cast<int>(summary.failures.size()) - summary.cached_failed;
   std::sort(summary.failures.begin(), summary.failures.end());
-  summary.results_rows = write_results_csv(options.results_dir, grid_keys);
+  summary.results_rows = write_results_csv(options.results_dir, grid);
   return summary;
 }
 
@@ -358,7 +382,7 @@ RenderedFiles render_artefact(const Grid& grid, const std::string& name, const s
   const Artefact& artefact = grid.artefact(name);
   missing = 0;
   std::vector<report::ResultRecord> results;
-  if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv");
+  if (file_exists(results_dir + "/results.csv")) results = report::read_results(results_dir + "/results.csv", result_names());
   const auto reported = report::paper_numbers(compare_paper);
 
   // A row names the noise as the grid declares it, so "trajectory" cells of different types per
@@ -488,7 +512,7 @@ std::vector<std::string> write_tables(const Grid& grid, const std::string& resul
 
 RenderedFiles render_tables(const Grid& grid, const std::string& results_dir, const std::string& profile_name,
                             const std::string& only, bool compare_paper) {
-  const auto results = report::read_results(results_dir + "/results.csv");
+  const auto results = report::read_results(results_dir + "/results.csv", result_names());
   const auto reported = report::paper_numbers(compare_paper);
   const std::string table_dir = results_dir + "/tables";
   RenderedFiles rendered;

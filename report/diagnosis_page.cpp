@@ -84,7 +84,6 @@ bool delta_figure(const DiagnosisGroup& g, const std::string& name, const std::s
             gnuplot_text(set_label(diagnosis_sets()[s]) + " (" + count(totals[s]) + ")") + "'";
   }
   if (plot.empty()) return false;
-  file_format::write_sealed(dir + "/" + name + ".dat", "report", dat.str());
   std::string body = "set title '" + gnuplot_text(g.label() + ": log10 δ in the last window") + "'\n" +
                      "set xlabel 'log10 δ (end bins: below −5, 1 and above)'\nset ylabel 'fraction of the set'\n"
                      "set xrange [-5.5:1.5]\nset yrange [0:*]\nset key top left\nset grid\nset datafile missing 'NaN'\n";
@@ -95,7 +94,7 @@ bool delta_figure(const DiagnosisGroup& g, const std::string& name, const std::s
             ", graph 0.95 left offset 0.5,0\n";
   }
   body += plot + "\n";
-  if (!draw_gnuplot_figure(gnuplot, dir, name, body, files, notes)) return false;
+  if (!draw_gnuplot_figure(gnuplot, dir, name, dat.str(), body, files, notes)) return false;
   fig = {name, g.label() + ": δ per set",
          "Histogram of log10 δ (bins of 0.25) in each run's last window, pooled over " + runs_text(g.runs) +
              ", each set as a fraction of its own samples (their number in the legend); the dashed line is the window's "
@@ -112,7 +111,6 @@ bool drops_figure(const DiagnosisGroup& g, const std::string& name, const std::s
   for (const auto& row : g.by_step)
     dat << row.key << " " << count(row.scored) << " " << count(row.dropped) << " "
         << (std::isfinite(row.drop_rate) ? text::fixed(row.drop_rate, 6) : std::string("NaN")) << "\n";
-  file_format::write_sealed(dir + "/" + name + ".dat", "report", dat.str());
   const double overall = g.clean_dropped / g.clean_scored;
   double most = 0;  // the counts' axis is scaled to keep their boxes in the lower third, under the rate
   for (const auto& row : g.by_step) most = std::max(most, row.scored);
@@ -125,7 +123,7 @@ bool drops_figure(const DiagnosisGroup& g, const std::string& name, const std::s
       "plot '" + name + ".dat' using 1:2 axes x1y2 with boxes lc rgb '#bbbbbb' title 'scored', '' using 1:4 with linespoints "
       "lw 2 pt 7 ps 0.6 lc rgb '#d62728' title 'drop rate', " + text::fixed(overall, 6) +
       " with lines dt 2 lc rgb '#444444' title '" + gnuplot_text("overall " + fraction(overall)) + "'\n";
-  if (!draw_gnuplot_figure(gnuplot, dir, name, body, files, notes)) return false;
+  if (!draw_gnuplot_figure(gnuplot, dir, name, dat.str(), body, files, notes)) return false;
   fig = {name, g.label() + ": clean drops by episode step",
          "Drop rate (dropped ÷ scored) of the clean samples the filter could drop, by their step within the episode, pooled "
          "over every stage-2 window of " + runs_text(g.runs) + "; grey: how many were scored at each step. A filter that "
