@@ -44,7 +44,9 @@ int done_cells(const std::string& dir) {
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir + "/cells", ec)) {
     const std::string name = e.path().filename().string();
-    if (name.size() > 4 && name.substr(name.size() - 4) == ".csv" && name.find(".filter.") == std::string::npos) ++n;
+    if (name.size() > 4 && name.substr(name.size() - 4) == ".csv" && name.find(".filter.") == std::string::npos &&
+        name.find(".diagnosis.") == std::string::npos)
+      ++n;
   }
   return n;
 }
@@ -293,7 +295,8 @@ TEST(Sweep, KilledAndResumedAndShardedRunsMatchOneUninterruptedRun) {
   // A corrupt cell file is recomputed, not read.
   std::string victim;
   for (const auto& e : std::filesystem::directory_iterator(killed + "/cells"))
-    if (e.path().extension() == ".csv" && e.path().string().find(".filter.") == std::string::npos)
+    if (e.path().extension() == ".csv" && e.path().string().find(".filter.") == std::string::npos &&
+        e.path().string().find(".diagnosis.") == std::string::npos)
       victim = e.path().string();
   const std::string text = read_file(victim);
   write_file_atomically(victim, text.substr(0, text.size() / 2));

@@ -114,7 +114,7 @@ TEST(UntrustedResults, APlantedCellIsNeverMergedIntoResults) {
   for (const auto& e : fs::directory_iterator(dir + "/cells")) {
     const std::string path = e.path().string();
     if (path.size() > 4 && path.substr(path.size() - 4) == ".csv" && path.find(".filter.") == std::string::npos &&
-        contains(file_format::read_sealed(path, "cell"), ",bc,"))
+        path.find(".diagnosis.") == std::string::npos && contains(file_format::read_sealed(path, "cell"), ",bc,"))
       bc_cells.push_back(path);
   }
   ASSERT_EQ(bc_cells.size(), 2u);
