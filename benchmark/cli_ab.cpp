@@ -18,6 +18,8 @@
 #include "benchmark/cli_numbers.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/method.hpp"
+#include "core/profile.hpp"
 #include "core/number_text.hpp"
 #include "core/rng.hpp"
 #include "report/results_table.hpp"
@@ -94,18 +96,32 @@ std::map<Setting, std::map<uint64_t, double>> runs_of(const Side& side, const st
   if (side.dirs.size() > 1) {
     const auto configuration = configuration_of(dir, side.method, flag);
     if (first_configuration.empty()) first_configuration = configuration;
-    // The first column (in name order) where the two differ, a column one of them lacks included.
+    // The first column (in name order) where the two differ. A column one of them lacks was added
+    // after it was written, when its reading did not exist yet: it ran the column's default.
     std::set<std::string> names;
     for (const auto& kv : configuration) names.insert(kv.first);
     for (const auto& kv : first_configuration) names.insert(kv.first);
+    std::map<std::string, std::string> defaults;
+    for (const auto& [name, value] : describe_profile(Profile{})) defaults[name] = value;
+    // A row's value of `name`: its column, else the default for a column written after it; none
+    // for a column that is not a profile column of this build.
+    const auto effective = [&](const std::map<std::string, std::string>& c, const std::string& name) -> std::string {
+      const auto it = c.find(name);
+      if (it != c.end()) return it->second;
+      const auto d = defaults.find(name);
+      return d != defaults.end() ? d->second : std::string("\x01");
+    };
+    const auto shown = [&](const std::map<std::string, std::string>& c, const std::string& name) {
+      const std::string v = effective(c, name);
+      if (v == "\x01") return std::string("(no such column)");
+      return c.count(name) ? v : v + " (the default; no such column)";
+    };
     for (const std::string& name : names) {
-      const auto here = configuration.find(name);
-      const auto there = first_configuration.find(name);
-      const std::string value = here == configuration.end() ? "(no such column)" : here->second;
-      const std::string first = there == first_configuration.end() ? "(no such column)" : there->second;
-      DSP_DEMAND(value == first, flag << ": '" << dir << "' trained " << side.method << " with " << name << " = '" << value
-                                      << "', '" << side.dirs.front() << "' with '" << first
-                                      << "'; only runs of one configuration are pooled");
+      const std::string a = effective(configuration, name), b = effective(first_configuration, name);
+      if (a == b && a != "\x01") continue;
+      const std::string value = shown(configuration, name), first = shown(first_configuration, name);
+      DSP_FAIL(flag << ": '" << dir << "' trained " << side.method << " with " << name << " = '" << value << "', '"
+                    << side.dirs.front() << "' with '" << first << "'; only runs of one configuration are pooled");
     }
   }
   const auto rows = report::read_results(dir + "/results.csv");
