@@ -91,13 +91,15 @@ else()
     set(_failed TRUE)
   endif()
   # Compare with the last stored baseline or, before there is one, the measured reference set the
-  # suite ships (reference/: nightly's schedule, 3 seeds; cells it lacks are not compared).
+  # suite ships (reference/: nightly's schedule, 3 seeds; cells it lacks are not compared). The
+  # reference set is at nightly's schedule only: a run at another profile (a smoke rehearsal) sets
+  # the first baseline instead, since `compare` refuses sides trained on different schedules.
   set(_uploads "${_run}/report/report.html")
   set(_baseline "")
   if(EXISTS "${_root}/baseline.txt")
     file(READ "${_root}/baseline.txt" _baseline)
     string(STRIP "${_baseline}" _baseline)
-  elseif(EXISTS "${CTEST_BINARY_DIRECTORY}/share/dspbench/reference/results.csv")
+  elseif(EXISTS "${CTEST_BINARY_DIRECTORY}/share/dspbench/reference/results.csv" AND _profile STREQUAL "nightly")
     set(_baseline "${CTEST_BINARY_DIRECTORY}/share/dspbench/reference")
   endif()
   if(_baseline)
@@ -116,7 +118,7 @@ else()
       set(_failed TRUE)
     endif()
   else()
-    message(STATUS "nightly: no baseline yet (${_root}/baseline.txt, no shipped reference set); this run becomes the first")
+    message(STATUS "nightly: no baseline yet (no ${_root}/baseline.txt; the shipped reference set is at the nightly schedule, this run at ${_profile}); this run becomes the first")
   endif()
   if(EXISTS "${_run}/micro.json")
     list(APPEND _uploads "${_run}/micro.json")
