@@ -180,6 +180,7 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
       if (e.success_any) {
         kept.push_back(std::move(e));
         out.clean_attempt_ends.push_back(attempts);
+        out.clean_non_finite_ends.push_back(out.non_finite_episodes);
       }
       if (static_cast<int>(kept.size()) == o.clean_episodes) break;
     }
@@ -199,9 +200,11 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
       return roll_out(*env, episode_seed(o.seed, "demo.perturbed", k), type, trajectory ? nullptr : &noise,
                       o.perturb_share, o.action_noise == "recorded", k == 0 ? fault_physics : -1);
     };
+    int perturbed_non_finite = 0;
     auto report_non_finite = [&](const Episode& e, int k, const char* fate) {
       if (!e.non_finite_step) return;
       ++out.non_finite_episodes;
+      ++perturbed_non_finite;
       std::fprintf(stderr, "dspbench: %s perturbed demonstration %d: the physics state turned non-finite at step %d; "
                    "the episode is %s\n", spec.name.c_str(), k, e.non_finite_step, fate);
     };
@@ -222,7 +225,11 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
         for (auto& e : batch) {
           report_non_finite(e, attempts, "dropped");
           ++attempts;
-          if (e.success_any) noisy.push_back(std::move(e));
+          if (e.success_any) {
+            noisy.push_back(std::move(e));
+            out.perturbed_attempt_ends.push_back(attempts);
+            out.perturbed_non_finite_ends.push_back(perturbed_non_finite);
+          }
           if (static_cast<int>(noisy.size()) == o.perturbed_episodes) break;
         }
       }
@@ -231,7 +238,11 @@ DemoSet generate_demonstrations(const DemoOptions& o) {
       if (o.perturbed_kept == "successful") out.perturbed_selection = "all (trajectory-level: kept whole)";
       noisy.resize(o.perturbed_episodes);
       parallel_for(o.perturbed_episodes, o.threads, [&](int i) { noisy[i] = roll(i); });
-      for (int i = 0; i < o.perturbed_episodes; ++i) report_non_finite(noisy[i], i, "kept up to that step");
+      for (int i = 0; i < o.perturbed_episodes; ++i) {
+        report_non_finite(noisy[i], i, "kept up to that step");
+        out.perturbed_attempt_ends.push_back(i + 1);
+        out.perturbed_non_finite_ends.push_back(perturbed_non_finite);
+      }
       out.perturbed_attempts = o.perturbed_episodes;
     }
     int successes = 0;
@@ -261,32 +272,74 @@ DatasetFile dataset_file_of(const DemoSet& demos, const DemoOptions& options) {
   return file;
 }
 
+namespace {
+// A subset's statistics from the per-episode records of its set (an empty record: unknown).
+// Attempts used up to and with the last of the first `count` episodes (-1: unknown).
+int prefix_end(const std::vector<int>& ends, int count) {
+  if (count == 0) return 0;
+  return ends.empty() ? -1 : ends[count - 1];
+}
+// The share of the first `count` perturbed episodes successful at their final step (NaN: unknown).
+double prefix_success_rate(const std::vector<uint8_t>& final_success, int count) {
+  if (count == 0) return 0.0;
+  if (final_success.empty()) return std::nan("");
+  int successes = 0;
+  for (int i = 0; i < count; ++i) successes += final_success[i];
+  return double(successes) / count;
+}
+template <class T>
+std::vector<T> prefix(const std::vector<T>& v, int count) {
+  return v.empty() ? v : std::vector<T>(v.begin(), v.begin() + count);
+}
+}  // namespace
+
+std::optional<DemoSet> demo_prefix(const DemoSet& clean_from, const DemoSet& perturbed_from, int clean, int perturbed,
+                                   int max_attempts_per_episode) {
+  const DemoSet& c = clean_from;
+  const DemoSet& p = perturbed_from;
+  DSP_ASSERT(clean >= 0 && clean <= c.clean.episodes && perturbed >= 0 && perturbed <= p.perturbed.episodes,
+             "demo_prefix: " << clean << " and " << perturbed << " episodes of sets of " << c.clean.episodes << " and "
+                             << p.perturbed.episodes);
+  DSP_ASSERT(int(c.clean_attempt_ends.size()) == c.clean.episodes && int(c.clean_non_finite_ends.size()) == c.clean.episodes &&
+                 int(p.perturbed_attempt_ends.size()) == p.perturbed.episodes &&
+                 int(p.perturbed_non_finite_ends.size()) == p.perturbed.episodes &&
+                 int(p.perturbed_final_success.size()) == p.perturbed.episodes,
+             "demo_prefix: the sets lack their per-episode records (not generated?)");
+  // generate_demonstrations' guard: at most this many attempts for `count` kept episodes.
+  auto guard = [&](int count) {
+    return std::clamp<int64_t>(int64_t{count} * max_attempts_per_episode, 1, std::numeric_limits<int>::max());
+  };
+  // Keeping every perturbed episode, attempt k is episode k, so only a selection can exceed it.
+  if (prefix_end(c.clean_attempt_ends, clean) > guard(clean) || prefix_end(p.perturbed_attempt_ends, perturbed) > guard(perturbed))
+    return std::nullopt;
+  DemoSet out;
+  out.clean = first_episodes(c.clean, clean, "--clean", "the generated set");
+  out.perturbed = first_episodes(p.perturbed, perturbed, "--perturbed", "the generated set");
+  out.clean_attempts = prefix_end(c.clean_attempt_ends, clean);
+  out.non_finite_episodes = prefix_end(c.clean_non_finite_ends, clean) + prefix_end(p.perturbed_non_finite_ends, perturbed);
+  out.perturbed_success_rate = prefix_success_rate(p.perturbed_final_success, perturbed);
+  out.perturbed_attempts = prefix_end(p.perturbed_attempt_ends, perturbed);
+  if (perturbed > 0) out.perturbed_selection = p.perturbed_selection;  // else the default, as generated
+  out.clean_attempt_ends = prefix(c.clean_attempt_ends, clean);
+  out.clean_non_finite_ends = prefix(c.clean_non_finite_ends, clean);
+  out.perturbed_final_success = prefix(p.perturbed_final_success, perturbed);
+  out.perturbed_attempt_ends = prefix(p.perturbed_attempt_ends, perturbed);
+  out.perturbed_non_finite_ends = prefix(p.perturbed_non_finite_ends, perturbed);
+  out.source = c.source;
+  return out;
+}
+
 DemoSet demos_from_file(const DatasetFile& file, int clean, int perturbed, const std::string& path) {
   DemoSet out;
   out.clean = first_episodes(file.clean, clean, "--clean", path);
   out.perturbed = first_episodes(file.perturbed, perturbed, "--perturbed", path);
   const bool whole = clean == file.clean.episodes && perturbed == file.perturbed.episodes;
-  if (clean == file.clean.episodes) {
-    out.clean_attempts = file.clean_attempts;
-  } else if (clean == 0 || !file.clean_attempt_ends.empty()) {
-    out.clean_attempts = clean > 0 ? file.clean_attempt_ends[clean - 1] : 0;
-  } else {
-    out.clean_attempts = -1;
-  }
-  if (!file.clean_attempt_ends.empty())
-    out.clean_attempt_ends.assign(file.clean_attempt_ends.begin(), file.clean_attempt_ends.begin() + clean);
-  if (perturbed == file.perturbed.episodes) {
-    out.perturbed_success_rate = file.perturbed_success_rate;
-  } else if (perturbed == 0 || !file.perturbed_final_success.empty()) {
-    int successes = 0;
-    for (int i = 0; i < perturbed; ++i) successes += file.perturbed_final_success[i];
-    out.perturbed_success_rate = perturbed > 0 ? double(successes) / perturbed : 0.0;
-  } else {
-    out.perturbed_success_rate = std::nan("");
-  }
-  if (!file.perturbed_final_success.empty())
-    out.perturbed_final_success.assign(file.perturbed_final_success.begin(),
-                                       file.perturbed_final_success.begin() + perturbed);
+  out.clean_attempts = clean == file.clean.episodes ? file.clean_attempts : prefix_end(file.clean_attempt_ends, clean);
+  out.clean_attempt_ends = prefix(file.clean_attempt_ends, clean);
+  out.perturbed_success_rate = perturbed == file.perturbed.episodes
+                                   ? file.perturbed_success_rate
+                                   : prefix_success_rate(file.perturbed_final_success, perturbed);
+  out.perturbed_final_success = prefix(file.perturbed_final_success, perturbed);
   out.perturbed_attempts = -1;  // a file does not record how its D̃ was selected
   out.perturbed_selection = "as the dataset file holds it";
   // Non-finite attempts are counted per file, not per episode.

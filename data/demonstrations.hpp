@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,13 @@ struct DemoSet {
   std::string perturbed_selection = "all";  // "all", or "successful at some step" (DemoOptions::perturbed_kept)
   std::vector<int> clean_attempt_ends;           // per clean episode: attempts used up to and with it
   std::vector<uint8_t> perturbed_final_success;  // per perturbed episode
+  // Per episode, so that the first N of a set have their own statistics (demo_prefix); empty for
+  // a dataset file's subset: attempts whose physics turned non-finite up to and with the clean
+  // episode's attempt; the perturbed attempts used up to and with each perturbed episode, and
+  // how many of them turned non-finite.
+  std::vector<int> clean_non_finite_ends;
+  std::vector<int> perturbed_attempt_ends;
+  std::vector<int> perturbed_non_finite_ends;
   // "generated", or which file and which of its episodes (demos_from_file): the result row
   // records it, since the cell's seed alone no longer reproduces the data.
   std::string source = "generated";
@@ -55,6 +63,15 @@ struct DemoSet {
 
 // Deterministic in `seed` whatever `threads` is.
 DemoSet generate_demonstrations(const DemoOptions& options);
+
+// The first `clean` episodes of `clean_from`'s D and the first `perturbed` of `perturbed_from`'s
+// D̃, with the statistics generate_demonstrations gives when asked for exactly that many with the
+// options both were generated with (D(N) and D̃(Ñ) are prefixes of the larger sets: attempt k
+// always uses scene k). Nullopt when that generation would have stopped with an error instead
+// (its attempt guard, max_attempts_per_episode × the count, is used up before the count is
+// reached): the caller generates the set itself then, to the same error.
+std::optional<DemoSet> demo_prefix(const DemoSet& clean_from, const DemoSet& perturbed_from, int clean, int perturbed,
+                                   int max_attempts_per_episode);
 
 // What `dspbench expert --save` writes: `demos` as generated with `options`, per-episode
 // statistics included.

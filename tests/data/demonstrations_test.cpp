@@ -3,15 +3,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "core/dataset_file.hpp"
 #include "core/error.hpp"
 #include "envs/env.hpp"
+#include "tests/data/demo_compare.hpp"
 #include "tests/error_text.hpp"
 
 namespace dspbench {
 namespace {
+
+using test_support::expect_same_demos;
 
 DemoOptions needle_reach(int clean, int perturbed, const std::string& noise, int threads = 1) {
   DemoOptions o;
@@ -205,6 +209,96 @@ TEST(Demonstrations, PerEpisodeStatisticsGiveTheStatisticsOfAFileSubset) {
   EXPECT_EQ(whole.clean_attempts, all.clean_attempts);
   EXPECT_DOUBLE_EQ(whole.perturbed_success_rate, all.perturbed_success_rate);
   EXPECT_EQ(demos_from_file(file, 0, 0, "reach.dataset").clean_attempts, 0);
+}
+
+// The sweep generates D once per (task, seed) and D̃ once per (task, noise, seed), at the largest
+// counts, and gives each cell a prefix (benchmark/demo_cache.hpp): demo_prefix must be the set,
+// and the statistics, that generating exactly that many gives; for every kind of D̃.
+TEST(Demonstrations, APrefixOfLargerSetsIsTheSetGeneratedForThatMany) {
+  struct Case {
+    std::string task, noise, kept;
+  };
+  // NeedlePick: clean attempts fail now and then, and most perturbed ones under a success filter.
+  for (const Case& c : {Case{"NeedlePick", "gaussian", "successful"}, Case{"NeedleReach", "uniform", "all"},
+                        Case{"NeedleReach", "type1", "successful"}}) {
+    DemoOptions o;
+    o.task = c.task;
+    o.seed = 4;
+    o.noise = c.noise;
+    o.perturbed_kept = c.kept;
+    auto generated = [&](int clean, int perturbed) {
+      DemoOptions x = o;
+      x.clean_episodes = clean;
+      x.perturbed_episodes = perturbed;
+      if (perturbed == 0) x.noise = "none";
+      return generate_demonstrations(x);
+    };
+    const DemoSet clean = generated(4, 0), perturbed = generated(0, 4);
+    if (c.task == "NeedlePick") {
+      EXPECT_GT(perturbed.perturbed_attempts, 4) << "the success filter was never used";
+    }
+    for (const auto& [n, m] : {std::pair{4, 4}, std::pair{2, 1}, std::pair{0, 3}, std::pair{3, 0}, std::pair{1, 4}}) {
+      const std::string what = c.task + " " + c.noise + " " + c.kept + " (" + std::to_string(n) + "," + std::to_string(m) + ")";
+      // A count of 0 takes its prefix of a set with no episodes (the sweep's DemoCache does the same).
+      const DemoSet none = generated(0, 0);
+      const std::optional<DemoSet> prefix =
+          demo_prefix(n ? clean : none, m ? perturbed : none, n, m, o.max_attempts_per_episode);
+      ASSERT_TRUE(prefix.has_value()) << what;
+      expect_same_demos(*prefix, generated(n, m), what);
+    }
+  }
+}
+
+// The statistics come from the per-episode records, and a prefix that generating that many could
+// not have collected within its attempt guard is refused (the caller generates it, to the error).
+TEST(Demonstrations, APrefixTakesItsOwnStatisticsAndItsOwnAttemptGuard) {
+  auto episodes = [](int n, bool from_perturbed) {
+    Dataset d;
+    d.inputs = MatRM::Zero(n, 2);
+    d.actions = MatRM::Zero(n, 1);
+    for (int i = 0; i < n; ++i) {
+      d.perturbed.push_back(0);
+      d.from_perturbed.push_back(from_perturbed);
+      d.episode.push_back(i);
+      d.expert_event.push_back(0);
+    }
+    d.episodes = n;
+    return d;
+  };
+  DemoSet clean;
+  clean.clean = episodes(2, false);
+  clean.clean_attempt_ends = {3, 50};
+  clean.clean_non_finite_ends = {1, 4};
+  clean.clean_attempts = 50;
+  DemoSet perturbed;
+  perturbed.perturbed = episodes(3, true);
+  perturbed.perturbed_attempt_ends = {2, 5, 7};
+  perturbed.perturbed_non_finite_ends = {0, 2, 2};
+  perturbed.perturbed_final_success = {1, 0, 1};
+  perturbed.perturbed_selection = "successful at some step";
+  DemoSet none;
+  none.clean = episodes(0, false);
+  none.perturbed = episodes(0, true);
+  const std::optional<DemoSet> d = demo_prefix(clean, perturbed, 1, 2, 20);
+  ASSERT_TRUE(d.has_value());
+  EXPECT_EQ(d->clean_attempts, 3);
+  EXPECT_EQ(d->perturbed_attempts, 5);
+  EXPECT_EQ(d->non_finite_episodes, 1 + 2);
+  EXPECT_DOUBLE_EQ(d->perturbed_success_rate, 0.5);
+  EXPECT_EQ(d->perturbed_selection, "successful at some step");
+  EXPECT_EQ(d->clean.episodes, 1);
+  EXPECT_EQ(d->perturbed.size(), 2);
+  const std::optional<DemoSet> empty = demo_prefix(none, none, 0, 0, 20);
+  ASSERT_TRUE(empty.has_value());
+  EXPECT_EQ(empty->perturbed_selection, "all");
+  EXPECT_EQ(empty->perturbed_attempts, 0);
+  EXPECT_EQ(empty->non_finite_episodes, 0);
+  // The second clean episode came at attempt 50, past 2 × 20: generating 2 would have stopped.
+  EXPECT_FALSE(demo_prefix(clean, none, 2, 0, 20).has_value());
+  EXPECT_TRUE(demo_prefix(clean, none, 2, 0, 25).has_value());
+  // So would 3 perturbed episodes at 2 attempts each (7 > 6).
+  EXPECT_FALSE(demo_prefix(none, perturbed, 0, 3, 2).has_value());
+  EXPECT_TRUE(demo_prefix(none, perturbed, 0, 2, 3).has_value());
 }
 
 TEST(Demonstrations, BadRequestsAreExplained) {
