@@ -46,6 +46,20 @@ std::unique_ptr<Policy> train_diffusion_on(const Dataset& mix, const char* who, 
   return t.policy();
 }
 
+TrainOutcome dp_outcome_of(const TrainOutcome& run, const Dataset& data, const Profile& profile) {
+  TrainOutcome out;
+  // train_diffusion_on records nothing beyond DiffusionTraining's options.
+  diffusion::record_diffusion_options(out, diffusion::diffusion_options_for(profile, data.input_dim(), data.act_dim()),
+                                      profile.normalization());
+  out.final_loss = run.final_loss;
+  out.steps = run.steps;
+  out.stopped_early = run.stopped_early;
+  out.diverged = run.diverged;
+  out.diverged_at_step = run.diverged_at_step;
+  out.divergence_cause = run.divergence_cause;
+  return out;
+}
+
 }  // namespace baselines
 
 namespace {

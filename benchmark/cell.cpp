@@ -19,6 +19,7 @@
 #include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
 #include "benchmark/evaluator.hpp"
+#include "baselines/diffusion_on.hpp"
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
 #include "nn/compute_threads.hpp"
@@ -144,16 +145,7 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   return hex_digest(canonical_text(all));
 }
 
-CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given,
-                 const std::string& snapshot_path) {
-  config.validate();
-  const std::string key = cell_key(config, profile);
-  const auto started = std::chrono::steady_clock::now();
-  Eigen::setNbThreads(1);
-  // Training and sampling use up to two of the cell's threads (nn/compute_threads.hpp); every
-  // number is bit-identical for any count.
-  const nn::ScopedComputeThreads compute_threads(threads);
-
+DemoOptions demo_options_for(const CellConfig& config, const Profile& profile, int threads) {
   DemoOptions demo;
   demo.task = config.task;
   demo.clean_episodes = config.clean;
@@ -164,60 +156,32 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   demo.perturbed_kept = profile.perturbed_kept;
   demo.seed = config.seed;
   demo.threads = threads;
-  const DemoSet demos = given ? *given : generate_demonstrations(demo);
+  return demo;
+}
 
-  TrainOptions train_options;
-  train_options.threshold = config.threshold;
-  train_options.mode = config.mode;
-  train_options.filter_clean = config.filter_clean;
-  const TaskSpec spec = task_spec(config.task);
-  train_options.jaw_dims = spec.jaw_dims();
-  train_options.horizon = spec.horizon;
-  // Success along training: the same scenes and the same policy stream as the final evaluation,
-  // so a checkpoint at the last step is the final evaluation.
+std::string stage1_key(const CellConfig& config, const Profile& profile) {
   const MethodEntry& method = find_method(config.method);
-  std::vector<CurvePoint> curve;
-  train_options.checkpoints.every = profile.eval_every;
-  train_options.checkpoints.at = [&](int step, Policy& current) {
-    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
-    curve.push_back({step, evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng)});
-    return !(profile.curve_stop_flat > 0 && curve_is_flat(curve, profile.curve_stop_flat, method.planned_steps(profile)));
-  };
-  // Mid-cell resume: a snapshot at every checkpoint, and the last one of a killed run continued.
-  std::optional<SnapshotReader> snapshot;
-  if (!snapshot_path.empty() && profile.eval_every > 0) {
-    train_options.checkpoints.snapshot = [&](int step, const StateWriter& method_state) {
-      save_snapshot(snapshot_path, key, step, curve, method_state);
-    };
-    snapshot = open_snapshot(snapshot_path, key, train_options.resume.step, curve);
-    if (snapshot) train_options.resume.state = &*snapshot;
-  }
-  TrainOutcome outcome;
-  auto train = [&] {
-    Rng method_rng(derive_seed(config.seed, "method"));
-    outcome = TrainOutcome{};
-    return method.factory()->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
-  };
-  std::unique_ptr<Policy> policy;
-  try {
-    policy = train();
-  } catch (const SnapshotError& e) {
-    // The method refused its part of the snapshot, which it reads before its first step.
-    report_unusable(e);
-    train_options.resume = Resume{};
-    curve.clear();
-    policy = train();
-  }
+  if (!method.stage1) return "";
+  // A name no method has: the identity then drops the threshold and the mode.
+  CellConfig stage = config;
+  stage.method = "stage1:" + method.stage1->name;
+  return cell_key(stage, profile);
+}
 
-  EvalResult eval;
-  if (!outcome.diverged && !curve.empty() && curve.back().step == outcome.steps) {
-    eval = curve.back().eval;
-  } else if (!outcome.diverged) {
-    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
-    eval = evaluate_policy(config.task, *policy, profile.eval_episodes, config.seed, threads, policy_rng);
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+bool gives_row_of(const CellConfig& run, const CellConfig& twin, const Profile& profile) {
+  if (run.method != "dsp" || twin.method != "dp") return false;
+  if (run.perturbed != 0 || twin.perturbed != 0 || run.filter_clean) return false;
+  if (run.task != twin.task || run.clean != twin.clean || run.seed != twin.seed) return false;
+  if (find_method("dsp").planned_steps(profile) != find_method("dp").planned_steps(profile)) return false;
+  return fault_step("dp.weights") < 0;  // test hook (core/fault.hpp): a fault in dp's own run
+}
 
+namespace {
+
+// The result row of `config` (under `key`) for a run that ended in `outcome` and `eval`.
+CellRun cell_run_of(const CellConfig& config, const std::string& key, const Profile& profile,
+                    const TrainOutcome& outcome, const EvalResult& eval, const DemoSet& demos, double wall,
+                    int resumed_from_step, std::vector<CurvePoint> curve) {
   CellRun run;
   KeyValues& c = run.row.columns;
   c = config.identity();
@@ -273,7 +237,7 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   for (const auto& kv : describe_profile(profile)) c.push_back(kv);
   std::string options;
   for (const auto& [k, v] : outcome.options) options += k + "=" + v + ";";
-  if (train_options.resume.step > 0) options += "resumed_from_step=" + std::to_string(train_options.resume.step) + ";";
+  if (resumed_from_step > 0) options += "resumed_from_step=" + std::to_string(resumed_from_step) + ";";
   if (!active_test_hooks().empty()) options += "test_hooks=" + active_test_hooks() + ";";
   c.emplace_back("method_options", options);
   for (const auto& kv : build_provenance()) c.push_back(kv);
@@ -282,6 +246,113 @@ CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, 
   run.logs = outcome.logs;
   run.curve = std::move(curve);
   return run;
+}
+
+}  // namespace
+
+CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given,
+                 const std::string& snapshot_path) {
+  CellSharing sharing;
+  sharing.demos = given;
+  return std::move(run_cells(config, profile, threads, snapshot_path, sharing).front());
+}
+
+std::vector<CellRun> run_cells(const CellConfig& config, const Profile& profile, int threads,
+                               const std::string& snapshot_path, const CellSharing& sharing) {
+  config.validate();
+  for (const CellConfig& twin : sharing.twins) {
+    twin.validate();
+    DSP_ASSERT(gives_row_of(config, twin, profile), "a run of " << config.method << " does not give the row of " << twin.method);
+  }
+  const std::string key = cell_key(config, profile);
+  const auto started = std::chrono::steady_clock::now();
+  Eigen::setNbThreads(1);
+  // Training and sampling use up to two of the cell's threads (nn/compute_threads.hpp); every
+  // number is bit-identical for any count.
+  const nn::ScopedComputeThreads compute_threads(threads);
+
+  std::optional<DemoSet> generated;
+  const DemoSet& demos =
+      sharing.demos ? *sharing.demos : generated.emplace(generate_demonstrations(demo_options_for(config, profile, threads)));
+
+  TrainOptions train_options;
+  train_options.threshold = config.threshold;
+  train_options.mode = config.mode;
+  train_options.filter_clean = config.filter_clean;
+  const TaskSpec spec = task_spec(config.task);
+  train_options.jaw_dims = spec.jaw_dims();
+  train_options.horizon = spec.horizon;
+  // Success along training: the same scenes and the same policy stream as the final evaluation,
+  // so a checkpoint at the last step is the final evaluation.
+  const MethodEntry& method = find_method(config.method);
+  std::vector<CurvePoint> curve;
+  train_options.checkpoints.every = profile.eval_every;
+  train_options.checkpoints.at = [&](int step, Policy& current) {
+    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
+    curve.push_back({step, evaluate_policy(config.task, current, profile.eval_episodes, config.seed, threads, policy_rng)});
+    return !(profile.curve_stop_flat > 0 && curve_is_flat(curve, profile.curve_stop_flat, method.planned_steps(profile)));
+  };
+  // Mid-cell resume: a snapshot at every checkpoint, and the last one of a killed run continued.
+  std::optional<SnapshotReader> snapshot;
+  if (!snapshot_path.empty() && profile.eval_every > 0) {
+    train_options.checkpoints.snapshot = [&](int step, const StateWriter& method_state) {
+      save_snapshot(snapshot_path, key, step, curve, method_state);
+    };
+    snapshot = open_snapshot(snapshot_path, key, train_options.resume.step, curve);
+    if (snapshot) train_options.resume.state = &*snapshot;
+  }
+  // A shared stage 1 instead, unless the cell's own snapshot has got as far.
+  const Stage1State* shared = sharing.stage1 && sharing.stage1->step > 0 ? sharing.stage1 : nullptr;
+  if (shared && snapshot && train_options.resume.step >= shared->step) shared = nullptr;
+  if (shared) {
+    snapshot.emplace(shared->method_state, "the stage 1 shared with cell " + key);
+    train_options.resume.step = shared->step;
+    train_options.resume.state = &*snapshot;
+    curve = shared->curve;
+  }
+  if (sharing.keep_stage1) {
+    train_options.stage1_done = [&](int step, const StateWriter& method_state) {
+      SnapshotWriter out;
+      method_state(out);
+      *sharing.keep_stage1 = Stage1State{step, curve, out.bytes()};
+    };
+  }
+  TrainOutcome outcome;
+  auto train = [&] {
+    Rng method_rng(derive_seed(config.seed, "method"));
+    outcome = TrainOutcome{};
+    return method.factory()->train(demos.clean, demos.perturbed, profile, train_options, method_rng, outcome);
+  };
+  std::unique_ptr<Policy> policy;
+  try {
+    policy = train();
+  } catch (const SnapshotError& e) {
+    // The method refused its part of the snapshot, which it reads before its first step.
+    report_unusable(e);
+    train_options.resume = Resume{};
+    curve.clear();
+    policy = train();
+  }
+
+  EvalResult eval;
+  if (!outcome.diverged && !curve.empty() && curve.back().step == outcome.steps) {
+    eval = curve.back().eval;
+  } else if (!outcome.diverged) {
+    Rng policy_rng(derive_seed(config.seed, "eval.policy"));
+    eval = evaluate_policy(config.task, *policy, profile.eval_episodes, config.seed, threads, policy_rng);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  // Only a cell's own snapshot marks its row: a shared stage 1 is the same state as its own.
+  const int resumed_from_step = shared ? 0 : train_options.resume.step;
+  std::vector<CellRun> runs;
+  for (const CellConfig& twin : sharing.twins)
+    runs.push_back(cell_run_of(twin, cell_key(twin, profile), profile,
+                               baselines::dp_outcome_of(outcome, demos.clean.concatenated(demos.perturbed), profile), eval,
+                               demos, wall, 0, curve));
+  runs.insert(runs.begin(), cell_run_of(config, key, profile, outcome, eval, demos, wall, resumed_from_step, std::move(curve)));
+  runs.front().from_shared_stage1 = shared && train_options.resume.step > 0;
+  return runs;
 }
 
 bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int planned_steps) {

@@ -55,6 +55,7 @@ struct CellRun {
   std::vector<FilterMetrics> filter_log;
   std::vector<MethodLog> logs;    // the method's own files beside the row (the row's method_logs lists them)
   std::vector<CurvePoint> curve;  // empty unless the profile's eval_every is set
+  bool from_shared_stage1 = false;  // it started from CellSharing::stage1
 };
 
 // Whether the last three checkpoints lie within `tolerance` of each other, past half of the
@@ -73,6 +74,42 @@ bool curve_is_flat(const std::vector<CurvePoint>& curve, double tolerance, int p
 struct DemoSet;
 CellRun run_cell(const CellConfig& config, const Profile& profile, int threads, const DemoSet* given = nullptr,
                  const std::string& snapshot_path = "");
+
+// A run's state at the end of its first stage (MethodEntry::stage1, DSP's stage 1), in memory:
+// the step, the curve so far and the method's part as a snapshot holds it (core/snapshot.hpp).
+struct Stage1State {
+  int step = 0;  // 0: none kept
+  std::vector<CurvePoint> curve;
+  std::string method_state;
+};
+
+// What a cell shares with other cells of a sweep (benchmark/shared_work.hpp); all optional.
+struct CellSharing {
+  const DemoSet* demos = nullptr;       // its demonstrations (run_cell's `given`)
+  // Continue from this state (another cell's stage 1, shared: stage1_key) instead of training the
+  // stage; the cell's own snapshot is used instead when it has got further. Its rows carry no
+  // resume mark: nothing of them depends on where the stage was trained.
+  const Stage1State* stage1 = nullptr;
+  Stage1State* keep_stage1 = nullptr;   // where to keep this run's state at the end of its stage 1
+  std::vector<CellConfig> twins;        // cells whose rows this run gives too (gives_row_of)
+};
+// The cell's run, then one per twin in order: each with its own identity, method columns,
+// method_options and key, and every other column as its own run would have written it.
+std::vector<CellRun> run_cells(const CellConfig& config, const Profile& profile, int threads,
+                               const std::string& snapshot_path, const CellSharing& sharing);
+
+// Whether a run of `run` gives `twin`'s row, bit for bit: dsp on clean data only (Ñ = 0, only D̃
+// filtered) is dp on the same clean data when its two stages add up to dp's steps, since stage 2
+// has nothing to filter and continues the same stream over the same rows
+// (tests/benchmark/shared_work_test.cpp proves it at a small profile).
+bool gives_row_of(const CellConfig& run, const CellConfig& twin, const Profile& profile);
+// The key of a cell's shared stage 1: every column of cell_key but the method (of one
+// MethodEntry::stage1), the threshold and the mode; "" for a method without a shared stage 1.
+std::string stage1_key(const CellConfig& config, const Profile& profile);
+
+// The demonstrations a cell generates (run_cell without `given`).
+struct DemoOptions;
+DemoOptions demo_options_for(const CellConfig& config, const Profile& profile, int threads);
 
 // Hash of everything that determines the row (config, profile, code version).
 std::string cell_key(const CellConfig& config, const Profile& profile);

@@ -50,6 +50,10 @@ double dsp_seconds(const Profile& p, const TrainCost& c) {
   return stages + dsp_stage2(p) * samples * (kStage2Step - kDiffusionStep);
 }
 double dsp_unscored_seconds(const Profile& p, const TrainCost&) { return dsp_seconds(p, TrainCost{}); }
+double dsp_stage1_seconds(const Profile& p) { return dsp_stage1(p) * kDiffusionStep; }
+// dsp and dsp_oracle: the normalisers on the same set, the model from the same init stream, the
+// clean set D drawn from the same train stream (dsp/dsp_method.cpp train_stage1).
+const MethodEntry::SharedStage1 kDspStage1{"dsp", &dsp_stage1, &dsp_stage1_seconds};
 }  // namespace
 
 Registry<MethodEntry>& method_registry() {
@@ -60,14 +64,14 @@ Registry<MethodEntry>& method_registry() {
        &dp_steps, "DP", "Perturbed", false, &dp_seconds, kSamplePass, &dp_section},
       {"dsp", "Diffusion Stabilizer Policy: stage 1 on D, stage 2 on D+D~ filtered by the action error",
        &make_dsp_method, &dsp_steps, "DSP", "", true, &dsp_seconds, kSamplePass, &dsp_section,
-       {{dsp::kDiagnosisSuffix, "filter_diagnosis"}}},
+       {{dsp::kDiagnosisSuffix, "filter_diagnosis"}}, &kDspStage1},
       {"clean_only", "bound: the diffusion policy of dp on D alone (D~ thrown away)", &make_clean_only_method,
        &dp_steps, "Clean only", "", false, &dp_seconds, kSamplePass, &dp_section},
       {"oracle", "bound: the diffusion policy of dp on D+D~ less the transitions labelled perturbed (a perfect filter)",
        &make_oracle_method, &dp_steps, "Oracle", "", false, &dp_seconds, kSamplePass, &dp_section},
       {"dsp_oracle", "not the paper's: DSP's two stages with a perfect filter (stage 2 leaves out D~'s samples labelled perturbed)",
        &make_dsp_oracle_method, &dsp_steps, "DSP, oracle filter", "", false, &dsp_unscored_seconds, kSamplePass,
-       &dsp_section},
+       &dsp_section, {}, &kDspStage1},
   });
   return registry;
 }

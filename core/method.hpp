@@ -71,6 +71,10 @@ struct TrainOptions {
   int horizon = 0;  // 0: unknown (the longest episode of the data is used)
   Checkpoints checkpoints;
   Resume resume;
+  // Called once, when a method's first stage is done (DSP's stage 1, which every threshold and
+  // mode of a cell shares), with the run's whole state then: the harness starts the cells that
+  // share that stage from it (Resume) instead of training it again. Unset: nothing.
+  std::function<void(int step, const StateWriter& state)> stage1_done;
 };
 
 // Filter quality over a window of stage-2 steps (or the single offline pass).
@@ -191,6 +195,16 @@ struct MethodEntry {
     std::string suffix, kind;
   };
   std::vector<LogFile> logs = {};
+  // A first stage that methods share, exactly: the same data, model, random streams and steps,
+  // whatever comes after (DSP's stage 1, whatever its threshold or mode, and dsp_oracle's). Cells
+  // of methods naming the same stage 1 that differ only in what comes after train it once
+  // (benchmark/shared_work.hpp). Null: none.
+  struct SharedStage1 {
+    std::string name;
+    int (*steps)(const Profile&);
+    double (*seconds)(const Profile&);  // its training, for the cost model (as train_seconds)
+  };
+  const SharedStage1* stage1 = nullptr;
 
   const std::string& label_for(int perturbed_episodes) const {
     return perturbed_episodes > 0 && !mix_label.empty() ? mix_label : label;

@@ -280,6 +280,10 @@ bool train_stage1(DiffusionModel& model, const Stage2& st, DspRun& run, TrainOut
   if (!train_unfiltered(model, sampler, st.resumed, st.stage1_end(), run.train_rng, outcome, st.checkpoints))
     return false;
   run.progress.stage = 2;
+  // Nothing of stage 1 depends on the threshold, the mode or the oracle filter: the harness may
+  // start every cell that differs only in those from this state.
+  if (st.filter.stage1_done && st.checkpoints && st.checkpoints->state)
+    st.filter.stage1_done(st.stage1_end(), st.checkpoints->state);
   return true;
 }
 
