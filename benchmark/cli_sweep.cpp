@@ -116,7 +116,7 @@ Subcommand add_sweep(CLI::App& app) {
   sub->add_option("--results", a->results, "Results directory (cells/, results.csv, artefacts/, tables/); may be shared by shards")
       ->capture_default_str();
   sub->add_option("--only", a->only, "Only the cells of this artefact (e.g. baselines)");
-  sub->add_option("--shard", a->shard, "Run shard I of N (1-based; cells sorted by key, dealt round robin)")
+  sub->add_option("--shard", a->shard, "Run shard I of N (1-based; cells sorted by key, dealt round robin, cells that share work together)")
       ->capture_default_str();
   add_number(sub, "--jobs", a->jobs, "Cells run at once (cores beyond them go to each cell's training threads)", 1,
              kMaxThreads);
@@ -133,7 +133,7 @@ Subcommand add_sweep(CLI::App& app) {
             const Profile profile = load_profile(a->profile);
             const auto all = plan_cells(grid, profile);
             const auto selected = a->only.empty() ? all : plan_cells(grid, profile, a->only);
-            const auto mine = shard_cells(selected, shard_index, shard_count);
+            const auto mine = shard_cells(selected, profile, shard_index, shard_count);
             if (a->dry_run) {
               std::printf("%s", dry_run_report(grid, mine, profile, a->only, shard_index, shard_count).c_str());
               double peak = 0;
@@ -174,6 +174,10 @@ Subcommand add_sweep(CLI::App& app) {
             if (s.stale_temporaries) std::printf(", %d stale temporaries removed", s.stale_temporaries);
             if (a->collect) std::printf(", %d missing", s.missing);
             std::printf("\n");
+            if (s.computed > 0)
+              std::printf("shared work: %d cells started from a stage 1 trained once, %d rows from another cell's run, "
+                          "%d demonstration sets generated for %d cells\n",
+                          s.shared_stage1, s.twin_rows, s.demo_sets, s.demo_cells);
             if (!s.skips.empty()) {
               std::printf("skipped (not dropped):\n");
               for (const auto& line : s.skips) std::printf("  skipped: %s\n", line.c_str());

@@ -3,6 +3,7 @@
 #include "benchmark/grid_figures.hpp"
 #include "benchmark/grid_keys.hpp"
 #include "benchmark/grid_tables.hpp"
+#include "benchmark/shared_work.hpp"
 
 #include <toml++/toml.h>
 #include <unistd.h>
@@ -447,15 +448,23 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {index, count};
 }
 
-std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int index, int count) {
+std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, const Profile& profile, int index, int count) {
+  std::vector<PlannedCell> runnable;
+  for (const auto& c : cells)
+    if (c.skip_reason.empty()) runnable.push_back(c);
+  // `cells` is sorted by key and the jobs are a function of it, so the deal is the same on every node.
+  std::vector<uint8_t> mine(runnable.size(), 0);
+  int job_number = 0;
+  for (const SharedJob& job : plan_jobs(runnable, profile)) {
+    const bool ours = job_number++ % count == index - 1;
+    for (size_t i : job.cells) mine[i] = ours;
+    for (const auto& twin : job.twins) mine[twin.second] = ours;
+  }
   std::vector<PlannedCell> out;
-  int runnable = 0;
-  for (const auto& c : cells) {  // `cells` is sorted by key, so the deal is the same on every node
-    if (!c.skip_reason.empty()) {
-      out.push_back(c);
-      continue;
-    }
-    if (runnable++ % count == index - 1) out.push_back(c);
+  size_t r = 0;
+  for (const auto& c : cells) {
+    if (!c.skip_reason.empty()) out.push_back(c);
+    else if (mine[r++]) out.push_back(c);
   }
   return out;
 }
@@ -471,32 +480,57 @@ constexpr int kUnknownHorizon = 100;      // tasks not registered yet
 constexpr double kUnknownEnvStep = 0.0005;
 }  // namespace cost
 
-double estimated_cpu_seconds(const CellConfig& c, const Profile& p) {
-  const double width = (static_cast<double>(p.hidden_dim) / 512.0) * (static_cast<double>(p.hidden_dim) / 512.0);
-  const double scale = (static_cast<double>(p.batch_size) / 256.0) * width;
+namespace {
+struct TaskCost {
   int horizon = cost::kUnknownHorizon;
   double env = cost::kUnknownEnvStep;
-  if (const TaskEntry* task = task_registry().lookup(c.task)) {
-    horizon = task_spec(c.task).horizon;
-    env = task->step_seconds;
+};
+TaskCost task_cost(const std::string& name) {
+  TaskCost t;
+  if (const TaskEntry* task = task_registry().lookup(name)) {
+    t.horizon = task_spec(name).horizon;
+    t.env = task->step_seconds;
   }
+  return t;
+}
+}  // namespace
+
+double estimated_demo_seconds(const std::string& task, int clean, int perturbed) {
+  const TaskCost t = task_cost(task);
+  return (1.2 * clean + perturbed) * t.horizon * t.env;  // ~1.2 tries per kept clean episode
+}
+
+CostParts estimated_cost_parts(const CellConfig& c, const Profile& p) {
+  const double width = (static_cast<double>(p.hidden_dim) / 512.0) * (static_cast<double>(p.hidden_dim) / 512.0);
+  const double scale = (static_cast<double>(p.batch_size) / 256.0) * width;
+  const TaskCost task = task_cost(c.task);
+  const int horizon = task.horizon;
   const MethodEntry& method = find_method(c.method);
   TrainCost work;
   work.scored = c.perturbed > 0 || c.filter_clean;
   work.offline = c.mode == "offline";
   work.scored_rows = static_cast<long>(c.perturbed + (c.filter_clean ? c.clean : 0)) * horizon;
-  const double train = method.train_seconds(p, work) * scale;
+  CostParts parts;
+  parts.overhead = cost::kCellOverhead;
+  parts.train = method.train_seconds(p, work) * scale;
   // Evaluation: one policy call per time step for all episodes at once.
   const double inference_per_call = method.call_seconds * width * (static_cast<double>(p.eval_episodes) / 256.0);
-  const double demos = (1.2 * c.clean + c.perturbed) * horizon * env;  // ~1.2 tries per kept clean episode
+  parts.demos = estimated_demo_seconds(c.task, c.clean, c.perturbed);
   // With eval_every, one evaluation per checkpoint; a checkpoint at the last step is the final
   // evaluation (benchmark/cell.cpp reuses it), else the final one comes on top.
   const int planned = method.planned_steps(p);
   const int checkpoints = p.eval_every > 0 ? planned / p.eval_every : 0;
   const int evaluations = checkpoints + (checkpoints > 0 && planned % p.eval_every == 0 ? 0 : 1);
-  const double eval = evaluations * (p.eval_episodes * horizon * env + horizon * inference_per_call);
-  return cost::kCellOverhead + train + demos + eval;
+  const double one_evaluation = p.eval_episodes * horizon * task.env + horizon * inference_per_call;
+  parts.evaluation = evaluations * one_evaluation;
+  if (method.stage1) {
+    const int steps = method.stage1->steps(p);
+    parts.stage1 = method.stage1->seconds(p) * scale + (p.eval_every > 0 ? steps / p.eval_every : 0) * one_evaluation;
+  }
+  return parts;
 }
+
+double estimated_cpu_seconds(const CellConfig& c, const Profile& p) { return estimated_cost_parts(c, p).total(); }
 
 // ---------------------------------------------------------------- memory
 double estimated_peak_bytes(const CellConfig& c, const Profile& p) {

@@ -90,15 +90,26 @@ struct PlannedCell {
 // The unique cells × profile seeds of the grid (or of one artefact when `only` is set), sorted by key.
 std::vector<PlannedCell> plan_cells(const Grid& grid, const Profile& profile, const std::string& only = "");
 
-// Shard `index` (1-based) of `count`: runnable cells in key order, dealt round robin; skipped
-// cells stay in every shard's list so each shard reports them.
-std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, int index, int count);
+// Shard `index` (1-based) of `count`: the jobs of the runnable cells (benchmark/shared_work.hpp:
+// cells that share work are one job, never split) in the key order of their first cells, dealt
+// round robin; skipped cells stay in every shard's list so each shard reports them.
+std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, const Profile& profile, int index, int count);
 // Parses "I/N" (1 <= I <= N); throws naming --shard.
 std::pair<int, int> parse_shard(const std::string& text);
 
 // Cost model, measured once on the development machine (2-core x86-64, -O3 -march=native,
 // single-threaded Eigen GEMMs; see the constants in grid.cpp). CPU-seconds for one cell × seed.
 double estimated_cpu_seconds(const CellConfig& config, const Profile& profile);
+// Its parts: what the sweep's shared work (benchmark/shared_work.hpp) takes off some cells.
+struct CostParts {
+  double overhead = 0, train = 0, demos = 0, evaluation = 0;
+  // Of train and evaluation: the method's shared stage 1 (MethodEntry::stage1) and its checkpoints.
+  double stage1 = 0;
+  double total() const { return overhead + train + demos + evaluation; }
+};
+CostParts estimated_cost_parts(const CellConfig& config, const Profile& profile);
+// Generating `clean` clean and `perturbed` perturbed episodes of `task` (as estimated_cpu_seconds).
+double estimated_demo_seconds(const std::string& task, int clean, int perturbed);
 
 // Bytes a cell holds at its peak, estimated from what grows with the profile: the diffusion
 // network's workspace, batch_size × (28 hidden_dim + 17.5 emb_dim) floats (the layout of

@@ -10,10 +10,13 @@
 #include <map>
 #include <mutex>
 #include <thread>
+#include <tuple>
 #include <set>
 #include <sstream>
 
+#include "benchmark/demo_cache.hpp"
 #include "benchmark/grid_tables.hpp"
+#include "benchmark/shared_work.hpp"
 #include "core/atomic_file.hpp"
 #include "core/cell_store.hpp"
 #include "core/csv_fields.hpp"
@@ -205,8 +208,7 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
                                  options.results_dir + "/report/tables", options.results_dir + "/report/figures"})
     summary.stale_temporaries += remove_stale_temporaries(dir, written_in_results);
 
-  std::vector<int> todo;
-  double todo_cost = 0;
+  std::vector<PlannedCell> todo;
   for (size_t i = 0; i < cells.size(); ++i) {
     const PlannedCell& c = cells[i];
     if (!c.skip_reason.empty()) {
@@ -239,13 +241,41 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
       ++summary.missing;
       continue;
     }
-    todo.push_back(static_cast<int>(i));
-    todo_cost += c.cost_seconds;
+    todo.push_back(c);
   }
   const int runnable = summary.total - summary.skipped;
 
-  // Test hook (core/fault.hpp): cells whose label contains $DSPBENCH_SWEEP_FAIL throw.
+  // Test hooks (core/fault.hpp): cells whose label contains $DSPBENCH_SWEEP_FAIL throw;
+  // DSPBENCH_SWEEP_UNSHARED runs every cell on its own (the rows are the same; tests compare).
   const std::string fail_match = test_hook("DSPBENCH_SWEEP_FAIL");
+  const bool share = options.share_work && test_hook("DSPBENCH_SWEEP_UNSHARED").empty();
+  std::vector<SharedJob> jobs;
+  if (share) {
+    jobs = plan_jobs(todo, profile);
+  } else {
+    for (size_t i = 0; i < todo.size(); ++i) jobs.push_back({{i}, {}});
+  }
+  // A cell's cost with its share of the work done once, for the ETA.
+  std::vector<double> cost(todo.size());
+  double todo_cost = 0;
+  for (const SharedJob& job : jobs) {
+    for (size_t k = 0; k < job.cells.size(); ++k) {
+      const size_t i = job.cells[k];
+      cost[i] = todo[i].cost_seconds - (k > 0 ? estimated_cost_parts(todo[i].config, profile).stage1 : 0.0);
+    }
+    for (const auto& twin : job.twins) cost[twin.second] = estimated_cost_parts(todo[twin.second].config, profile).overhead;
+  }
+  for (double c : cost) todo_cost += c;
+  // The cells of one (task, seed) one after the other, so that each demonstration set is freed soon.
+  auto order_key = [&](const SharedJob& job) {
+    const CellConfig& c = todo[job.cells.front()].config;
+    return std::make_tuple(c.task, c.seed, c.noise, job.cells.front());
+  };
+  std::sort(jobs.begin(), jobs.end(), [&](const SharedJob& a, const SharedJob& b) { return order_key(a) < order_key(b); });
+  DemoCache demos(profile, options.demo_cache_bytes);
+  // A twin too: its cell's run may fail. Unshared, no cell is expected and each generates its own.
+  if (share)
+    for (const PlannedCell& cell : todo) demos.expect(cell.config);
 
   std::mutex lock;
   int finished = 0;
@@ -261,52 +291,105 @@ SweepSummary run_sweep(const std::vector<PlannedCell>& cells, const std::vector<
                  duration(elapsed).c_str(), eta.c_str(), what, label.c_str());
     std::fflush(stderr);
   };
+  // Writes a finished run as its cell's files; "" or why the cell failed.
+  auto store_run = [&](const PlannedCell& cell, const CellRun& run) -> std::string {
+    DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << cell_label(cell.config));
+    // One unit: both temporaries are written before either is renamed, the row (with its done
+    // marker) last, so a finished row implies its log and a full disk leaves neither.
+    const std::string row_path = store.row_path(cell.key);
+    std::vector<std::pair<std::string, std::string>> files;
+    if (!run.filter_log.empty())
+      file_format::add_sealed_files(files, store.filter_log_path(cell.key), "filter_log", filter_log_csv(run.filter_log));
+    if (!run.curve.empty())
+      file_format::add_sealed_files(files, store.curve_path(cell.key), "curve", curve_csv(run.curve));
+    for (const auto& log : run.logs)
+      file_format::add_sealed_files(files, store.log_path(cell.key, log.suffix), log.kind, log.body);
+    file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
+    write_files_atomically(files);
+    std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot
+    // A row the cache cannot read back would be recomputed by every rerun, which then exits 0.
+    std::string written_header, written_row;
+    DSP_DEMAND(read_cell_file(row_path, cell.key, written_header, written_row),
+               "its cell file '" << row_path << "' was written but does not read back as the cell (a value the CSV "
+                                 << "cannot hold?)");
+    if (run.row.get("status") != "ok") return "diverged (kept as a result scored 0): " + run.row.get("failure");
+    return "";
+  };
+  auto finish = [&](size_t i, const std::string& failure) {
+    std::lock_guard<std::mutex> guard(lock);
+    ++finished;
+    finished_cost += cost[i];
+    const std::string label = cell_label(todo[i].config);
+    if (failure.empty()) ++summary.computed;
+    else summary.failures.push_back(label + ": " + failure);
+    progress(failure.empty() ? "done" : "FAILED", label);
+  };
+  auto injected = [&](size_t i) { return !fail_match.empty() && cell_label(todo[i].config).find(fail_match) != std::string::npos; };
   // Cores left over by --jobs go to the cells (results do not depend on it): two cells side by
   // side on one core each were measured slightly faster than one cell on two (README, Speed).
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int cell_threads = std::max(1, cores / std::max(1, options.jobs));
-  parallel_for(static_cast<int>(todo.size()), options.jobs, [&](int k) {
-    const PlannedCell& cell = cells[todo[k]];
-    const std::string label = cell_label(cell.config);
-    {
-      std::lock_guard<std::mutex> guard(lock);
-      progress("running", label);
+  parallel_for(static_cast<int>(jobs.size()), options.jobs, [&](int j) {
+    const SharedJob& job = jobs[j];
+    Stage1State stage1;           // the job's stage 1, once a cell of it has trained it
+    std::vector<size_t> alone;    // twins whose cell's run did not give their row
+    auto run_one = [&](size_t i, const std::vector<size_t>& twins, bool first_of_many) {
+      const PlannedCell& cell = todo[i];
+      {
+        std::lock_guard<std::mutex> guard(lock);
+        progress("running", cell_label(cell.config));
+      }
+      std::vector<size_t> given;  // twins this run gives
+      std::string failure;
+      try {
+        DSP_DEMAND(!injected(i), "injected failure (DSPBENCH_SWEEP_FAIL)");
+        CellSharing sharing;
+        for (size_t t : twins) {
+          if (injected(t)) continue;  // fails on its own
+          given.push_back(t);
+          sharing.twins.push_back(todo[t].config);
+        }
+        const DemoSet cell_demos = demos.demos(cell.config, cell_threads);
+        sharing.demos = &cell_demos;
+        sharing.stage1 = stage1.step > 0 ? &stage1 : nullptr;
+        sharing.keep_stage1 = stage1.step == 0 && first_of_many ? &stage1 : nullptr;
+        const std::vector<CellRun> runs = run_cells(cell.config, profile, cell_threads, store.resume_path(cell.key), sharing);
+        failure = store_run(cell, runs[0]);
+        {
+          std::lock_guard<std::mutex> guard(lock);
+          summary.shared_stage1 += runs[0].from_shared_stage1 ? 1 : 0;
+          summary.twin_rows += static_cast<int>(given.size());
+        }
+        for (size_t k = 0; k < given.size(); ++k) {
+          std::string twin_failure;
+          try {
+            twin_failure = store_run(todo[given[k]], runs[k + 1]);
+          } catch (const std::exception& e) {
+            twin_failure = e.what();
+          }
+          demos.done(todo[given[k]].config);
+          finish(given[k], twin_failure);
+        }
+      } catch (const std::exception& e) {
+        failure = e.what();
+        given.clear();  // nothing was stored for them
+      }
+      demos.done(cell.config);
+      for (size_t t : twins)
+        if (std::find(given.begin(), given.end(), t) == given.end()) alone.push_back(t);
+      finish(i, failure);
+    };
+    for (size_t k = 0; k < job.cells.size(); ++k) {
+      std::vector<size_t> twins;
+      for (const auto& [runs, gives] : job.twins)
+        if (runs == job.cells[k]) twins.push_back(gives);
+      run_one(job.cells[k], twins, job.cells.size() > 1);
     }
-    std::string failure;
-    try {
-      DSP_DEMAND(fail_match.empty() || label.find(fail_match) == std::string::npos,
-                 "injected failure (DSPBENCH_SWEEP_FAIL)");
-      CellRun run = run_cell(cell.config, profile, cell_threads, nullptr, store.resume_path(cell.key));
-      DSP_DEMAND(run.row.get("config_hash") == cell.key, "cell key mismatch for " << label);
-      // One unit: both temporaries are written before either is renamed, the row (with its done
-      // marker) last, so a finished row implies its log and a full disk leaves neither.
-      const std::string row_path = store.row_path(cell.key);
-      std::vector<std::pair<std::string, std::string>> files;
-      if (!run.filter_log.empty())
-        file_format::add_sealed_files(files, store.filter_log_path(cell.key), "filter_log", filter_log_csv(run.filter_log));
-      if (!run.curve.empty())
-        file_format::add_sealed_files(files, store.curve_path(cell.key), "curve", curve_csv(run.curve));
-      for (const auto& log : run.logs)
-        file_format::add_sealed_files(files, store.log_path(cell.key, log.suffix), log.kind, log.body);
-      file_format::add_sealed_files(files, row_path, "cell", to_csv({run.row}));
-      write_files_atomically(files);
-      std::remove(store.resume_path(cell.key).c_str());  // the row supersedes the cell's snapshot
-      // A row the cache cannot read back would be recomputed by every rerun, which then exits 0.
-      std::string written_header, written_row;
-      DSP_DEMAND(read_cell_file(row_path, cell.key, written_header, written_row),
-                 "its cell file '" << row_path << "' was written but does not read back as the cell (a value the CSV "
-                                   << "cannot hold?)");
-      if (run.row.get("status") != "ok") failure = "diverged (kept as a result scored 0): " + run.row.get("failure");
-    } catch (const std::exception& e) {
-      failure = e.what();
-    }
-    std::lock_guard<std::mutex> guard(lock);
-    ++finished;
-    finished_cost += cell.cost_seconds;
-    if (failure.empty()) ++summary.computed;
-    else summary.failures.push_back(label + ": " + failure);
-    progress(failure.empty() ? "done" : "FAILED", label);
+    for (size_t t : alone) run_one(t, {}, false);
   });
+  const DemoCache::Counts made = demos.counts();
+  summary.demo_sets = made.generated + made.own;
+  summary.demo_cells = made.served + made.own;
   summary.failed = static_cast<int>(summary.failures.size()) - summary.cached_failed;
   std::sort(summary.failures.begin(), summary.failures.end());
   summary.results_rows = write_results_csv(options.results_dir, grid);
@@ -318,6 +401,7 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
   struct Count {
     int runnable = 0, skipped = 0;
     double seconds = 0, skipped_seconds = 0;
+    std::vector<PlannedCell> cells;  // the runnable ones, for the shared work
   };
   std::map<std::string, Count> per;
   Count total;
@@ -328,9 +412,11 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
       Count& n = per[a];
       (skip ? n.skipped : n.runnable)++;
       (skip ? n.skipped_seconds : n.seconds) += c.cost_seconds;
+      if (!skip) n.cells.push_back(c);
     }
     (skip ? total.skipped : total.runnable)++;
     (skip ? total.skipped_seconds : total.seconds) += c.cost_seconds;
+    if (!skip) total.cells.push_back(c);
     if (skip) reasons[c.skip_reason]++;
   }
   std::ostringstream out;
@@ -339,23 +425,35 @@ std::string dry_run_report(const Grid& grid, const std::vector<PlannedCell>& cel
   if (shard_count > 1) out << ", shard " << shard_index << "/" << shard_count;
   out << "\n";
   char line[256];
-  std::snprintf(line, sizeof(line), "%-16s %9s %9s %11s %14s\n", "artefact", "runnable", "skipped", "CPU-hours",
-                "+skipped CPU-h");
+  std::snprintf(line, sizeof(line), "%-16s %9s %9s %11s %14s %13s\n", "artefact", "runnable", "skipped", "CPU-hours",
+                "+skipped CPU-h", "shared CPU-h");
   out << line;
   for (const auto& a : grid.artefacts) {
     if (!per.count(a.name)) continue;
     const Count& n = per[a.name];
-    std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s\n", a.name.c_str(), n.runnable, n.skipped,
-                  hours(n.seconds).c_str(), hours(n.skipped_seconds).c_str());
+    std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s %13s\n", a.name.c_str(), n.runnable, n.skipped,
+                  hours(n.seconds).c_str(), hours(n.skipped_seconds).c_str(),
+                  hours(shared_cost(n.cells, profile).seconds()).c_str());
     out << line;
   }
-  std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s\n", "total (unique)", total.runnable, total.skipped,
-                hours(total.seconds).c_str(), hours(total.skipped_seconds).c_str());
+  const SharedCost shared = shared_cost(total.cells, profile);
+  std::snprintf(line, sizeof(line), "%-16s %9d %9d %11s %14s %13s\n", "total (unique)", total.runnable, total.skipped,
+                hours(total.seconds).c_str(), hours(total.skipped_seconds).c_str(), hours(shared.seconds()).c_str());
   out << line;
   out << total.runnable + total.skipped << " cells (cell x seed, each shared cell counted once): " << total.runnable
       << " runnable, " << total.skipped << " skipped; estimated " << hours(total.seconds)
       << " CPU-hours for the runnable cells, " << hours(total.seconds + total.skipped_seconds)
       << " with every declared task\n";
+  // What `dspbench sweep` does once for several cells (benchmark/shared_work.hpp); each row is the same.
+  out << "shared work counted once (\"shared CPU-h\"; an artefact's alone, the total's over all its cells): "
+      << hours(shared.seconds()) << " CPU-hours, " << hours(shared.cells_seconds - shared.seconds()) << " fewer:\n"
+      << "  DSP stage 1 trained once per group of cells that differ only in threshold, mode or oracle filter: "
+      << shared.stage1_groups << " groups, " << shared.stage1_saved << " stage 1s fewer, -" << hours(shared.stage1_seconds)
+      << "\n"
+      << "  dp(N, 0) rows from the run of dsp(N, 0) (its two stages add up to dp's steps): " << shared.twins
+      << " runs fewer, -" << hours(shared.twin_seconds) << "\n"
+      << "  demonstrations generated once per (task, seed) and (task, noise, seed): " << shared.demo_sets
+      << " sets instead of " << shared.demo_cells << " generations, -" << hours(shared.demo_seconds) << "\n";
   for (const auto& [reason, n] : reasons) out << "  skipped " << n << ": " << reason << "\n";
   return out.str();
 }

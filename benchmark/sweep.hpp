@@ -17,6 +17,10 @@ struct SweepOptions {
   bool quiet = false;      // no progress lines
   bool collect_only = false;  // compute nothing; only merge what is finished into results.csv
   bool retry_failed = false;  // recompute cached cells whose row has status "failed"
+  // Work the cells share done once (benchmark/shared_work.hpp); false runs every cell on its own,
+  // to the same rows.
+  bool share_work = true;
+  size_t demo_cache_bytes = size_t{512} << 20;  // demonstration sets held at once (benchmark/demo_cache.hpp)
 };
 
 struct SweepSummary {
@@ -28,6 +32,10 @@ struct SweepSummary {
   std::vector<std::string> failures;    // "cell: reason" (cached failures included)
   std::vector<std::string> skips;       // "cell: reason"
   int results_rows = 0;                 // rows written to results.csv
+  // The work shared (benchmark/shared_work.hpp): cells that started from a stage 1 another cell
+  // of their job trained, rows taken from another cell's run, and demonstration sets generated
+  // for the cells that asked for theirs (DemoCache).
+  int shared_stage1 = 0, twin_rows = 0, demo_sets = 0, demo_cells = 0;
 };
 
 // A cell file is a dspbench "cell" file (core/file_format.hpp): a CSV header and one row, with

@@ -55,7 +55,7 @@ namespace {
 void warn_if_set() {
   static std::once_flag once;
   std::call_once(once, [] {
-    for (const char* variable : {"DSPBENCH_FAULT", "DSPBENCH_SWEEP_FAIL"})
+    for (const char* variable : {"DSPBENCH_FAULT", "DSPBENCH_SWEEP_FAIL", "DSPBENCH_SWEEP_UNSHARED"})
       if (std::getenv(variable))
         std::fprintf(stderr, "dspbench: warning: %s is set but ignored: fault injection exists only in test builds "
                              "(dspbench_test_hooks)\n", variable);

@@ -9,6 +9,8 @@
 //   cell.interrupt            not a value: the process ends (std::_Exit, as if killed) right after
 //                             the cell's snapshot at that training step is written (core/snapshot.hpp)
 // DSPBENCH_SWEEP_FAIL=<text> makes the sweep's cells whose label contains <text> throw.
+// DSPBENCH_SWEEP_UNSHARED=1 makes the sweep run every cell on its own, sharing no work
+// (benchmark/shared_work.hpp); it changes no result, so it is not in active_test_hooks().
 //
 // The hooks exist only in the test build of the executable (dspbench_test_hooks, built when the
 // tests are: core/fault.cpp compiled a second time with DSPBENCH_TEST_HOOKS). In `dspbench`

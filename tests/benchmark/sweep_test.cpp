@@ -171,7 +171,7 @@ TEST(Grid, ShardsPartitionTheRunnableCells) {
   size_t runnable = 0;
   for (const auto& c : cells) runnable += c.skip_reason.empty();
   for (int i = 1; i <= 3; ++i)
-    for (const auto& c : shard_cells(cells, i, 3))
+    for (const auto& c : shard_cells(cells, one, i, 3))
       if (c.skip_reason.empty()) seen.insert(c.key);
   EXPECT_EQ(seen.size(), runnable);
   for (const auto& k : seen) EXPECT_EQ(seen.count(k), 1u);
