@@ -4,15 +4,18 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
+#include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
 #include "core/number_text.hpp"
 #include "core/process.hpp"
+#include "core/provenance.hpp"
 #include "report/curves.hpp"
 #include "report/figures.hpp"
 #include "report/filter_diagnosis.hpp"
@@ -22,6 +25,21 @@ namespace dspbench::report {
 namespace {
 std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 bool have_program(const std::string& program) { return !find_program(program).empty(); }
+// A page names its inputs the same way on every machine (a committed page must not carry the
+// developer's paths): a file of the data directory by its place there, with its content digest.
+std::string portable_path(const std::string& path) {
+  std::string shown = path;
+  try {
+    const std::string data = data_directory() + "/";
+    if (path.compare(0, data.size(), data) == 0) shown = "<data directory>/" + path.substr(data.size());
+  } catch (const Error&) {
+  }
+  const std::string body = read_file(path);
+  std::ostringstream out;
+  out << shown << " (fnv1a64 " << std::hex << std::setw(16) << std::setfill('0') << fnv1a64(body.data(), body.size()) << ")";
+  return out.str();
+}
+
 }  // namespace
 
 ReportFiles write_report(const std::string& results_dir, const std::string& profile_name, const ReportLayout& layout,
@@ -135,7 +153,8 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   h << "<h1>dspbench report — profile <code>" << html_escape(profile) << "</code></h1>\n";
   h << "<p>Reproduction of <i>Diffusion Stabilizer Policy for Automated Surgical Robot Manipulations</i>. Every number on this page "
        "comes from the runs in <code>"
-    << html_escape(results_dir) << "/results.csv</code>; the paper's numbers come from <code>reported.csv</code>.</p>\n";
+    << "results.csv</code> of the results directory that holds this page (<code>../results.csv</code>); the paper's numbers come "
+       "from <code>reported.csv</code>.</p>\n";
   h << "<nav><a href=\"#provenance\">Provenance</a> · <a href=\"#tables\">Tables</a> · <a href=\"#figures\">Figures</a> · "
        "<a href=\"#diagnosis\">Filter diagnosis</a> · <a href=\"#claims\">Claims</a> · "
        "<a href=\"#inconsistencies\">Paper inconsistencies</a></nav>\n";
@@ -145,7 +164,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   };
   prow("generated", std::string(when) + " by dspbench " + build_info::kVersion + " (commit " + build_info::kGitCommit + ", " +
                         build_info::kCompiler + ", " + build_info::kBuildType + ")");
-  prow("results", results_dir + "/results.csv: " + std::to_string(results.size()) + " rows, " + std::to_string(hashes.size()) +
+  prow("results", "../results.csv: " + std::to_string(results.size()) + " rows, " + std::to_string(hashes.size()) +
                       " distinct configurations, " + std::to_string(failed) + " failed runs (scored 0)");
   std::string seeds, methods, tasks;
   for (auto s : context.seeds) seeds += (seeds.empty() ? "" : ", ") + std::to_string(s);
@@ -158,7 +177,7 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
   prow("runs per task", tasks);
   prow("statistics", "IQM (25% trimmed mean over runs × tasks), stratified bootstrap (runs resampled within each task), " +
                          std::to_string(options.reps) + " replicates, 95% percentile intervals, seed " + std::to_string(options.seed));
-  prow("paper numbers", options.paper ? reported_path : "not compared (--no-paper)");
+  prow("paper numbers", options.paper ? portable_path(reported_path) : "not compared (--no-paper)");
   h << "</tbody></table>\n";
   for (const auto& n : rep.notes) h << "<p class=\"note\">" << html_escape(n) << "</p>\n";
   h << "<h2 id=\"tables\">Tables</h2>\n";

@@ -47,6 +47,17 @@ TEST(ReportPage, WritesTablesClaimsAndPage) {
   }
 }
 
+// A committed page names no path of the machine that made it: the results by their place beside
+// the page, the paper's numbers by their place in the data directory, with their digest.
+TEST(ReportPage, NamesItsInputsWithoutTheMachinesPaths) {
+  const ReportFiles r = make_report("page_paths");
+  const std::string html = read_file(r.page);
+  const std::string dir = std::filesystem::path(r.page).parent_path().parent_path().string();
+  EXPECT_EQ(html.find(dir), std::string::npos) << "the page names its results directory " << dir;
+  EXPECT_NE(html.find("../results.csv: "), std::string::npos);
+  EXPECT_NE(html.find("&lt;data directory&gt;/paper/reported.csv (fnv1a64 "), std::string::npos);
+}
+
 TEST(ReportPage, MissingGnuplotSkipsFiguresWithAMessage) {
   ReportOptions o;
   o.gnuplot = "/nonexistent/gnuplot";
