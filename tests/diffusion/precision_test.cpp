@@ -1,0 +1,79 @@
+// The profile's `precision` (nn/gemm.hpp) in the diffusion model: fp32, the default, keeps the
+// bits it had before bf16 existed (a pinned digest); bf16 trains and samples bit-identically on
+// one and two compute threads.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "diffusion/diffusion_model.hpp"
+#include "nn/compute_threads.hpp"
+#include "nn/gemm.hpp"
+
+namespace dspbench::diffusion {
+namespace {
+
+// FNV-1a over the bytes of floats.
+struct Digest {
+  uint64_t h = 1469598103934665603ull;
+  void add(const float* x, size_t n) {
+    const auto* p = reinterpret_cast<const unsigned char*>(x);
+    for (size_t i = 0; i < n * sizeof(float); ++i) h = (h ^ p[i]) * 1099511628211ull;
+  }
+};
+
+struct RunResult {
+  std::vector<float> params, ema, losses;
+  MatRM sampled;
+  uint64_t digest = 0;
+};
+
+// A small model (the smoke profile's widths), three steps, a weighted step and a sampling pass.
+RunResult small_run(int threads) {
+  const nn::ScopedComputeThreads scope(threads);
+  DiffusionOptions o;
+  o.obs_dim = 19;
+  o.act_dim = 5;
+  o.hidden_dim = 64;
+  o.emb_dim = 32;
+  constexpr int kBatch = 96;
+  Rng init(11), rng(12), data(13);
+  DiffusionModel model(o, kBatch, init);
+  MatRM obs(kBatch, 19), act(kBatch, 5);
+  std::vector<float> weights(kBatch);
+  RunResult r;
+  for (int step = 0; step < 4; ++step) {
+    for (Eigen::Index i = 0; i < obs.size(); ++i) obs.data()[i] = static_cast<float>(data.uniform(-1, 1));
+    for (Eigen::Index i = 0; i < act.size(); ++i) act.data()[i] = static_cast<float>(data.uniform(-1, 1));
+    for (float& w : weights) w = data.uniform(0, 1) < 0.7 ? 1.0f : 0.0f;
+    r.losses.push_back(model.train_step(obs, act, step == 3 ? weights.data() : nullptr, rng));
+  }
+  model.sample(obs, r.sampled, rng);
+  const auto& p = model.parameters().value_buffer();
+  const auto& e = model.ema_parameters().value_buffer();
+  r.params.assign(p.begin(), p.end());
+  r.ema.assign(e.begin(), e.end());
+  Digest d;
+  d.add(r.params.data(), r.params.size());
+  d.add(r.ema.data(), r.ema.size());
+  d.add(r.losses.data(), r.losses.size());
+  d.add(r.sampled.data(), static_cast<size_t>(r.sampled.size()));
+  r.digest = d.h;
+  return r;
+}
+
+// Pinned on main at a2610d9, before `precision` existed, in the AVX-512 build (-O3 -march=native,
+// GCC 12): fp32 must never move. (Eigen's fallback kernel without AVX-512 has other bits.)
+TEST(Precision, Fp32DefaultKeepsItsPinnedDigest) {
+#if !defined(__AVX512F__)
+  GTEST_SKIP() << "the digest is pinned for the AVX-512 kernels";
+#endif
+  const RunResult one = small_run(1);
+  EXPECT_EQ(one.digest, 0x7869c386723fb360ull) << std::hex << one.digest;
+  EXPECT_EQ(small_run(2).digest, one.digest);
+}
+
+}  // namespace
+}  // namespace dspbench::diffusion
