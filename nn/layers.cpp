@@ -114,8 +114,8 @@ void group_norm_rows(const ConstRefRM& x, const float* gamma, const float* beta,
 
 }  // namespace
 
-Linear::Linear(ParameterStore& store, int in_features, int out_features)
-    : in_(in_features), out_(out_features) {
+Linear::Linear(ParameterStore& store, int in_features, int out_features, Precision precision)
+    : in_(in_features), out_(out_features), precision_(precision) {
   DSP_DEMAND(in_features > 0 && out_features > 0,
              "Linear needs positive sizes, got " << in_features << "->" << out_features);
   weight_ = store.add(out_features, in_features);
@@ -136,13 +136,14 @@ void Linear::forward(const ParameterStore& store, const ConstRefRM& x, RefRM y) 
   const auto b = store.value(bias_);
   // Bias first, then accumulate the product: one pass less over y.
   y.rowwise() = b.row(0);
-  gemm(x, Op::kNone, w, Op::kTranspose, y, true);
+  gemm(x, Op::kNone, w, Op::kTranspose, y, true, precision_);
 }
 
 void Linear::forward(const ParameterStore& store, const PackedB& weight_t, const ConstRefRM& x, RefRM y) const {
   DSP_ASSERT(x.cols() == in_ && y.cols() == out_ && y.rows() == x.rows() && weight_t.k() == in_ &&
                  weight_t.n() == out_,
              "Linear::forward (packed) shapes");
+  DSP_ASSERT(weight_t.precision() == precision_, "Linear::forward: weights packed at another precision");
   y.rowwise() = store.value(bias_).row(0);
   gemm_packed(x, Op::kNone, weight_t, y, true);
 }
@@ -150,7 +151,7 @@ void Linear::forward(const ParameterStore& store, const PackedB& weight_t, const
 void Linear::backward_params(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy) const {
   DSP_ASSERT(x.cols() == in_ && dy.cols() == out_ && dy.rows() == x.rows(), "Linear::backward shapes");
   auto dw = store.grad(weight_);
-  gemm(dy, Op::kTranspose, x, Op::kNone, dw, false);
+  gemm(dy, Op::kTranspose, x, Op::kNone, dw, false, precision_);
   // Row-by-row accumulation keeps memory access contiguous for the row-major dy.
   Eigen::Map<Eigen::RowVectorXf> db(store.grads() + bias_.offset, out_);
   db.setZero();
@@ -161,7 +162,7 @@ void Linear::backward_params_part(ParameterStore& store, const ConstRefRM& x, co
                                   int parts) const {
   DSP_ASSERT(x.cols() == in_ && dy.cols() == out_ && dy.rows() == x.rows(), "Linear::backward shapes");
   auto dw = store.grad(weight_);
-  gemm_part(dy, Op::kTranspose, x, Op::kNone, dw, false, part, parts);
+  gemm_part(dy, Op::kTranspose, x, Op::kNone, dw, false, part, parts, precision_);
   const auto [j0, j1] = part_range(out_, part, parts, 16);
   if (j1 <= j0) return;
   Eigen::Map<Eigen::RowVectorXf> db(store.grads() + bias_.offset + j0, j1 - j0);
@@ -172,7 +173,7 @@ void Linear::backward_params_part(ParameterStore& store, const ConstRefRM& x, co
 void Linear::backward_input(const ParameterStore& store, const ConstRefRM& dy, RefRM dx) const {
   DSP_ASSERT(dy.cols() == out_ && dx.rows() == dy.rows() && dx.cols() <= in_, "Linear::backward_input shapes");
   const auto w = store.value(weight_);
-  gemm(dy, Op::kNone, w.leftCols(dx.cols()), Op::kNone, dx, false);
+  gemm(dy, Op::kNone, w.leftCols(dx.cols()), Op::kNone, dx, false, precision_);
 }
 
 GroupNorm1d::GroupNorm1d(ParameterStore& store, int features, int groups, float eps)

@@ -18,17 +18,21 @@ using ConstRefRM = Eigen::Ref<const MatRM>;
 
 class PackedB;  // nn/gemm.hpp
 
+// The operands of a layer's matrix products (nn/gemm.hpp): fp32, or bf16 rounded operands with
+// fp32 accumulation. Parameters, gradients and activations are fp32 either way.
+enum class Precision { kFp32, kBf16 };
+
 // y = x·Wᵀ + b with W stored out × in (PyTorch layout).
 class Linear {
  public:
   Linear() = default;
-  Linear(ParameterStore& store, int in_features, int out_features);
+  Linear(ParameterStore& store, int in_features, int out_features, Precision precision = Precision::kFp32);
 
   // PyTorch default: weight then bias, each U(±1/sqrt(in_features)), drawn row-major.
   void init(ParameterStore& store, Rng& rng) const;
 
   void forward(const ParameterStore& store, const ConstRefRM& x, RefRM y) const;
-  // The same with Wᵀ already packed (PackedB of weight(), Op::kTranspose): the same bits.
+  // The same with Wᵀ already packed (PackedB of weight(), Op::kTranspose, at precision()): the same bits.
   void forward(const ParameterStore& store, const PackedB& weight_t, const ConstRefRM& x, RefRM y) const;
   // Writes dW = dyᵀ·x and db = Σ dy into the store's gradients.
   void backward_params(ParameterStore& store, const ConstRefRM& x, const ConstRefRM& dy) const;
@@ -42,12 +46,14 @@ class Linear {
 
   int in_features() const { return in_; }
   int out_features() const { return out_; }
+  Precision precision() const { return precision_; }
   const ParamSlot& weight() const { return weight_; }
   const ParamSlot& bias() const { return bias_; }
 
  private:
   int in_ = 0;
   int out_ = 0;
+  Precision precision_ = Precision::kFp32;
   ParamSlot weight_;
   ParamSlot bias_;
 };

@@ -7,10 +7,10 @@
 
 namespace dspbench::nn {
 
-Mlp::Mlp(ParameterStore& store, std::vector<int> dims, Activation hidden, Activation output)
+Mlp::Mlp(ParameterStore& store, std::vector<int> dims, Activation hidden, Activation output, Precision precision)
     : dims_(std::move(dims)), hidden_(hidden), output_(output) {
   DSP_DEMAND(dims_.size() >= 2, "Mlp needs at least input and output sizes");
-  for (std::size_t l = 0; l + 1 < dims_.size(); ++l) layers_.emplace_back(store, dims_[l], dims_[l + 1]);
+  for (std::size_t l = 0; l + 1 < dims_.size(); ++l) layers_.emplace_back(store, dims_[l], dims_[l + 1], precision);
 }
 
 void Mlp::init(ParameterStore& store, Rng& rng) const {

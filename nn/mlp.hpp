@@ -12,7 +12,9 @@ class Mlp {
  public:
   Mlp() = default;
   // dims = {in, hidden..., out}; registers its parameters in `store`.
-  Mlp(ParameterStore& store, std::vector<int> dims, Activation hidden, Activation output);
+  // precision: of every layer's products (nn/gemm.hpp).
+  Mlp(ParameterStore& store, std::vector<int> dims, Activation hidden, Activation output,
+      Precision precision = Precision::kFp32);
   void init(ParameterStore& store, Rng& rng) const;
 
   // Sizes the activation buffers; a no-op when the batch size is unchanged.
