@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/rng.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench {
 
@@ -56,6 +57,7 @@ class BehaviourCloning : public Method {
     options.act_dim = mix.act_dim();
     options.hidden_dim = profile.hidden_dim;
     options.lr = static_cast<float>(profile.option(baselines::bc_section(), "lr"));
+    options.precision = nn::parse_precision(profile.precision);
     const int steps = profile.integer_option(baselines::bc_section(), "steps");
     for (const auto& [k, v] : baselines::option_pairs(options)) outcome.options.emplace_back("bc." + k, v);
     outcome.options.emplace_back("normalization", profile.normalization().describe());

@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "core/number_text.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench::baselines {
 
@@ -13,6 +14,7 @@ std::string format_float(double v) { return text::float_text(v); }
 std::vector<int> layer_dims(const BcOptions& o) {
   DSP_DEMAND(o.obs_dim > 0 && o.act_dim > 0 && o.hidden_dim > 0 && o.hidden_layers >= 1,
              "BcOptions needs positive obs_dim, act_dim, hidden_dim and hidden_layers");
+  nn::require_precision(o.precision);
   std::vector<int> dims{o.obs_dim};
   for (int i = 0; i < o.hidden_layers; ++i) dims.push_back(o.hidden_dim);
   dims.push_back(o.act_dim);
@@ -21,7 +23,7 @@ std::vector<int> layer_dims(const BcOptions& o) {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> option_pairs(const BcOptions& o) {
-  return {
+  std::vector<std::pair<std::string, std::string>> pairs = {
       {"obs_dim", std::to_string(o.obs_dim)},
       {"act_dim", std::to_string(o.act_dim)},
       {"hidden_dim", std::to_string(o.hidden_dim)},
@@ -32,12 +34,14 @@ std::vector<std::pair<std::string, std::string>> option_pairs(const BcOptions& o
       {"beta2", format_float(o.beta2)},
       {"adam_eps", format_float(o.adam_eps)},
   };
+  if (o.precision != nn::Precision::kFp32) pairs.emplace_back("precision", nn::precision_name(o.precision));
+  return pairs;
 }
 
 BcModel::BcModel(const BcOptions& options, int batch_size, Rng& init_rng)
     : options_(options),
       batch_size_(batch_size),
-      train_net_(params_, layer_dims(options), nn::Activation::kGELU, nn::Activation::kTanh),
+      train_net_(params_, layer_dims(options), nn::Activation::kGELU, nn::Activation::kTanh, options.precision),
       optimizer_(params_.size(), nn::AdamWOptions{options.lr, options.beta1, options.beta2, options.adam_eps,
                                                   options.weight_decay}) {
   DSP_DEMAND(batch_size > 0, "batch_size must be positive, got " << batch_size);

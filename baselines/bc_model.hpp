@@ -24,6 +24,8 @@ struct BcOptions {
   float beta1 = 0.9f;
   float beta2 = 0.999f;
   float adam_eps = 1e-8f;
+  // Of the MLP's products (nn/gemm.hpp); listed in option_pairs only when not fp32.
+  nn::Precision precision = nn::Precision::kFp32;
 };
 
 std::vector<std::pair<std::string, std::string>> option_pairs(const BcOptions& options);

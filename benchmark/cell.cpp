@@ -23,6 +23,7 @@
 #include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
 #include "nn/compute_threads.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench {
 
@@ -143,6 +144,11 @@ std::string cell_key(const CellConfig& config, const Profile& profile) {
   const std::string hooks = active_test_hooks();
   if (!hooks.empty()) all.emplace_back("test_hooks", hooks);
   return hex_digest(canonical_text(all));
+}
+
+void demand_profile_runs_here(const Profile& profile, const std::string& where) {
+  const std::string why = nn::precision_unavailable(nn::parse_precision(profile.precision), nn::bf16_available());
+  DSP_DEMAND(why.empty(), "profile '" << where << "': " << why);
 }
 
 DemoOptions demo_options_for(const CellConfig& config, const Profile& profile, int threads) {

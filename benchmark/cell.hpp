@@ -113,6 +113,9 @@ DemoOptions demo_options_for(const CellConfig& config, const Profile& profile, i
 
 // Hash of everything that determines the row (config, profile, code version).
 std::string cell_key(const CellConfig& config, const Profile& profile);
+// Throws Error when `profile` cannot train on this machine: precision = "bf16" on a CPU (or a
+// build) without AVX-512 BF16 (nn/gemm.hpp). `where`: the profile as the user named it.
+void demand_profile_runs_here(const Profile& profile, const std::string& where);
 
 std::string to_csv(const std::vector<ResultRow>& rows);
 std::string filter_log_csv(const std::vector<FilterMetrics>& log);

@@ -142,6 +142,7 @@ Subcommand add_sweep(CLI::App& app) {
                           peak / 1e9, peak * a->jobs / 1e9, a->jobs, physical_memory_bytes() / 1e9);
               return 0;
             }
+            if (!a->collect) demand_profile_runs_here(profile, a->profile);
             if (!a->collect) demand_memory_for(mine, profile, a->jobs, a->profile);
             if (a->collect) {
               DSP_DEMAND(std::filesystem::is_directory(a->results),

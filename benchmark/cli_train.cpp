@@ -54,6 +54,7 @@ Subcommand add_train(CLI::App& app) {
             for (const auto& log : find_method(a->cell.method).logs)
               demand_output_path("--out", a->out + log.suffix, log.kind, a->force, {a->dataset});
             const Profile profile = load_profile(a->profile);
+            demand_profile_runs_here(profile, a->profile);
             a->cell.validate();
             PlannedCell planned;
             planned.config = a->cell;

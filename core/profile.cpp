@@ -203,6 +203,8 @@ KeyValues Profile::describe(const MethodSections& sections) const {
   for (auto& kv : KeyValues{{"profile.perturbed_kept", perturbed_kept}, {"profile.temperature", format_double(temperature)}})
     out.push_back(std::move(kv));
   options(MethodOption::Group::reading, out);
+  // The products' precision (issue 32), after every column results had before it.
+  out.emplace_back("profile.precision", precision);
   return out;
 }
 
@@ -218,7 +220,7 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
   static const std::set<std::string> known = {
       "name", "description", "seeds", "eval_episodes", "batch_size", "perturb_share", "hidden_dim",
       "emb_dim", "schedule", "ema_rate", "input_range_floor", "input_clip", "eval_every",
-      "curve_stop_flat", "action_noise", "perturbed_kept", "temperature", "method"};
+      "curve_stop_flat", "action_noise", "perturbed_kept", "temperature", "precision", "method"};
   for (const auto& entry : table) {
     const std::string k(entry.first.str());
     const toml::node& node = entry.second;
@@ -291,6 +293,10 @@ Profile parse_profile(const std::string& toml_text, const std::string& source, c
              toml_line(source, *table.get("perturbed_kept")) << ": 'perturbed_kept' must be 'all' or 'successful', got '"
                                                              << p.perturbed_kept << "'");
   read_real(table, source, "temperature", 0.0, 10.0, p.temperature);
+  p.precision = toml_string(table, "precision", source, p.precision);
+  DSP_DEMAND(p.precision == "fp32" || p.precision == "bf16",
+             toml_line(source, *table.get("precision")) << ": 'precision' must be 'fp32' or 'bf16', got '" << p.precision
+                                                        << "'");
   p.schedule = toml_string(table, "schedule", source, p.schedule);
   DSP_DEMAND(p.schedule == "linear" || p.schedule == "cosine",
              toml_line(source, *table.get("schedule")) << ": 'schedule' must be 'linear' or 'cosine', got '" << p.schedule << "'");

@@ -58,6 +58,10 @@ struct Profile {
   // The diffusion sampler's temperature (the scale of its initial noise), for evaluation and for
   // DSP's scoring: CleanDiffuser's class default is 1, its tutorial samples at 0.5.
   double temperature = 1.0;
+  // Operands of the networks' matrix products (nn/gemm.hpp): "fp32" (the default), or "bf16":
+  // bf16 operands with fp32 accumulation, fp32 weights, AdamW and EMA; refused on a CPU without
+  // AVX-512 BF16. Off by default until an A/B at the reference schedule shows equal distribution.
+  std::string precision = "fp32";
   int hidden_dim = 512;          // the paper's width; smaller only in the smoke profile
   int emb_dim = 128;
   std::string schedule = "cosine";  // CleanDiffuser's default VP schedule

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/number_text.hpp"
 #include "nn/compute_threads.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench::diffusion {
 
@@ -21,7 +22,8 @@ PearceConfig network_config(const DiffusionOptions& o) {
   DSP_DEMAND(o.sample_steps >= 1, "sample_steps must be >= 1, got " << o.sample_steps);
   DSP_DEMAND(o.ema_rate >= 0.0f && o.ema_rate <= 1.0f, "ema_rate must be in [0, 1], got " << o.ema_rate);
   DSP_DEMAND(o.temperature >= 0.0f, "temperature must be >= 0, got " << o.temperature);
-  return PearceConfig{o.obs_dim, o.act_dim, o.obs_steps, o.emb_dim, o.hidden_dim};
+  nn::require_precision(o.precision);
+  return PearceConfig{o.obs_dim, o.act_dim, o.obs_steps, o.emb_dim, o.hidden_dim, o.precision};
 }
 
 nn::AdamWOptions adam_options(const DiffusionOptions& o) {
@@ -32,7 +34,7 @@ nn::AdamWOptions adam_options(const DiffusionOptions& o) {
 
 std::vector<std::pair<std::string, std::string>> option_pairs(const DiffusionOptions& o) {
   auto b = [](bool v) { return std::string(v ? "true" : "false"); };
-  return {
+  std::vector<std::pair<std::string, std::string>> pairs = {
       {"obs_dim", std::to_string(o.obs_dim)},
       {"act_dim", std::to_string(o.act_dim)},
       {"obs_steps", std::to_string(o.obs_steps)},
@@ -51,6 +53,8 @@ std::vector<std::pair<std::string, std::string>> option_pairs(const DiffusionOpt
       {"clip_actions", b(o.clip_actions)},
       {"guidance_weight", format_float(o.guidance_weight)},
   };
+  if (o.precision != nn::Precision::kFp32) pairs.emplace_back("precision", nn::precision_name(o.precision));
+  return pairs;
 }
 
 DiffusionModel::DiffusionModel(const DiffusionOptions& options, int batch_size, Rng& init_rng)

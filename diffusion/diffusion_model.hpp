@@ -35,9 +35,15 @@ struct DiffusionOptions {
   bool clip_actions = true;  // keep x̂0 and the final action in [−1, 1]
   // Classifier-free guidance weight. Only 1 (pure conditional) is implemented.
   float guidance_weight = 1.0f;
+  // Operands of the network's matrix products (nn/gemm.hpp), training and sampling; the
+  // weights, AdamW's moments and the EMA are fp32 either way. bf16 is refused on a CPU without
+  // AVX-512 BF16.
+  nn::Precision precision = nn::Precision::kFp32;
 };
 
-// Every option as (key, value) text, for provenance records.
+// Every option as (key, value) text, for provenance records. `precision` is listed only when it is
+// not fp32, so that fp32 rows keep the method options they always had (profile.precision is in
+// every row).
 std::vector<std::pair<std::string, std::string>> option_pairs(const DiffusionOptions& options);
 
 class DiffusionModel {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/rng.hpp"
+#include "nn/gemm.hpp"
 
 namespace dspbench::diffusion {
 
@@ -15,6 +16,7 @@ DiffusionOptions diffusion_options_for(const Profile& profile, int obs_dim, int 
   o.schedule = profile.schedule;
   o.ema_rate = static_cast<float>(profile.ema_rate);
   o.temperature = static_cast<float>(profile.temperature);
+  o.precision = nn::parse_precision(profile.precision);
   return o;
 }
 

@@ -35,17 +35,18 @@ PearceNetwork::PearceNetwork(nn::ParameterStore& store, const PearceConfig& conf
   const int e = config.emb_dim, h = config.hidden_dim, a = config.act_dim;
   // Order of registration = PyTorch module order (condition net is a separate module; its
   // order only matters for initialisation draws, which init() fixes explicitly).
-  act_in_ = nn::Linear(store, a, e);
-  act_out_ = nn::Linear(store, e, e);
+  const nn::Precision p = config.precision;
+  act_in_ = nn::Linear(store, a, e, p);
+  act_out_ = nn::Linear(store, e, e, p);
   // GroupNorm1d(min_channels_per_group=4): min(8, H/4) groups.
   const int groups = std::min(8, h / 4);
   DSP_DEMAND(h % groups == 0, "hidden_dim " << h << " does not split into " << groups << " groups");
-  fc_[0] = FcBlock{nn::Linear(store, e * (2 + config.obs_steps), h), nn::GroupNorm1d(store, h, groups)};
-  fc_[1] = FcBlock{nn::Linear(store, h + a + 1, h), nn::GroupNorm1d(store, h, groups)};
-  fc_[2] = FcBlock{nn::Linear(store, h + a + 1, h), nn::GroupNorm1d(store, h, groups)};
-  head_ = nn::Linear(store, h + a + 1, a);
-  obs_in_ = nn::Linear(store, config.obs_dim, e);
-  obs_out_ = nn::Linear(store, e, e);
+  fc_[0] = FcBlock{nn::Linear(store, e * (2 + config.obs_steps), h, p), nn::GroupNorm1d(store, h, groups)};
+  fc_[1] = FcBlock{nn::Linear(store, h + a + 1, h, p), nn::GroupNorm1d(store, h, groups)};
+  fc_[2] = FcBlock{nn::Linear(store, h + a + 1, h, p), nn::GroupNorm1d(store, h, groups)};
+  head_ = nn::Linear(store, h + a + 1, a, p);
+  obs_in_ = nn::Linear(store, config.obs_dim, e, p);
+  obs_out_ = nn::Linear(store, e, e, p);
 
   const int half = e / 2;
   frequencies_.resize(half);
@@ -219,10 +220,11 @@ void PearceNetwork::prepare_shared_condition(const nn::ParameterStore& store, Pe
   const Eigen::Index c = condition_dim();
   const auto w0 = store.value(fc_[0].linear.weight());
   ws.cond_proj.rowwise() = store.value(fc_[0].linear.bias()).row(0);
-  nn::gemm(ws.cat0.rightCols(c), nn::Op::kNone, w0.rightCols(c), nn::Op::kTranspose, ws.cond_proj, true);
+  const nn::Precision p = config_.precision;
+  nn::gemm(ws.cat0.rightCols(c), nn::Op::kNone, w0.rightCols(c), nn::Op::kTranspose, ws.cond_proj, true, p);
   // The weights stay fixed for the whole pass: pack them once instead of once per step.
-  ws.packed_w0_act.pack(w0.leftCols(config_.emb_dim), nn::Op::kTranspose);
-  for (int k = 1; k < 3; ++k) ws.packed_w[k - 1].pack(store.value(fc_[k].linear.weight()), nn::Op::kTranspose);
+  ws.packed_w0_act.pack(w0.leftCols(config_.emb_dim), nn::Op::kTranspose, p);
+  for (int k = 1; k < 3; ++k) ws.packed_w[k - 1].pack(store.value(fc_[k].linear.weight()), nn::Op::kTranspose, p);
 }
 
 void PearceNetwork::forward_denoiser_shared_time(const nn::ParameterStore& store, const ConstRefRM& x, float t,
@@ -292,8 +294,9 @@ void PearceNetwork::backward_inputs(const nn::ParameterStore& store, const Const
   // Only the action-embedding and condition columns of cat0 need a gradient (the time
   // embedding has no parameters), which saves a third of this product.
   const auto w0 = store.value(fc_[0].linear.weight());
-  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.leftCols(e), nn::Op::kNone, ws.grad_cat0.leftCols(e), false);
-  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.rightCols(to * e), nn::Op::kNone, ws.grad_cat0.rightCols(to * e), false);
+  const nn::Precision p = config_.precision;
+  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.leftCols(e), nn::Op::kNone, ws.grad_cat0.leftCols(e), false, p);
+  nn::gemm(ws.d_z[0], nn::Op::kNone, w0.rightCols(to * e), nn::Op::kNone, ws.grad_cat0.rightCols(to * e), false, p);
 
   // Action embedding (cat0[:, 0:E]); no gradient w.r.t. the data x is needed.
   act_out_.backward_input(store, ws.grad_cat0.leftCols(e), ws.d_emb);

@@ -16,6 +16,8 @@ struct PearceConfig {
   int obs_steps = 1;  // To (frames of observation history, flattened per sample)
   int emb_dim = 128;  // E: action embedding, time embedding and per-frame condition width
   int hidden_dim = 512;
+  // Of every matrix product, training and sampling (nn/gemm.hpp); weights stay fp32.
+  nn::Precision precision = nn::Precision::kFp32;
 };
 
 // Linear → GroupNorm1d → GELU, with its activations.

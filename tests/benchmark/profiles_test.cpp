@@ -59,7 +59,7 @@ TEST(Profile, DescribeIsStable) {
 }
 
 // results.csv keeps the columns it has always had, in their order, now filled from the sections;
-// the paper's open readings (issue 29) follow them.
+// the paper's open readings (issue 29) follow them, then the products' precision (issue 32).
 TEST(Profile, ResultsColumnsKeepTheirNamesAndOrder) {
   std::vector<std::string> keys;
   for (const auto& kv : describe_profile(load_profile("nightly")))
@@ -71,7 +71,7 @@ TEST(Profile, ResultsColumnsKeepTheirNamesAndOrder) {
                       "profile.schedule", "profile.ema_rate", "profile.bc_lr", "profile.input_range_floor",
                       "profile.input_clip", "profile.eval_every", "profile.curve_stop_flat", "profile.action_noise",
                       "profile.perturbed_kept", "profile.temperature", "profile.dsp_error", "profile.dsp_error_samples",
-                      "profile.dsp_score_sampler", "profile.dsp_normalizer"}));
+                      "profile.dsp_score_sampler", "profile.dsp_normalizer", "profile.precision"}));
 }
 
 TEST(Profile, MethodSectionErrorsNameFileLineAndKey) {

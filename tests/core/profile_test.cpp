@@ -168,12 +168,34 @@ TEST(Profile, ReadingsOfDataAndSampler) {
   EXPECT_EQ(error_of("perturbed_kept = \"succeeded\"\n"),
             "bad.toml:1: 'perturbed_kept' must be 'all' or 'successful', got 'succeeded'");
   EXPECT_EQ(error_of("temperature = -1\n"), "bad.toml:1: 'temperature' must be in [0, 10], got -1");
-  // Reading columns come last, after every column results had before them.
+  // Reading columns come last, after every column results had before them (then the precision).
   const auto keys = p.describe(kSections);
-  ASSERT_GE(keys.size(), 3u);
-  EXPECT_EQ(keys[keys.size() - 3].first, "profile.perturbed_kept");
-  EXPECT_EQ(keys[keys.size() - 2].first, "profile.temperature");
-  EXPECT_EQ(keys.back().first, "profile.slow_error");
+  ASSERT_GE(keys.size(), 4u);
+  EXPECT_EQ(keys[keys.size() - 4].first, "profile.perturbed_kept");
+  EXPECT_EQ(keys[keys.size() - 3].first, "profile.temperature");
+  EXPECT_EQ(keys[keys.size() - 2].first, "profile.slow_error");
+}
+
+// The products' precision (issue 32): fp32 by default, bf16 by name, anything else refused at
+// its line; the last results column, so every row and cache key records it.
+TEST(Profile, PrecisionRoundTripAndErrors) {
+  const Profile d = parse("", "default.toml");
+  EXPECT_EQ(d.precision, "fp32");
+  EXPECT_EQ(d.describe(kSections).back(), (std::pair<std::string, std::string>{"profile.precision", "fp32"}));
+  const Profile p = parse("name = \"half\"\nprecision = \"bf16\"\n", "ok.toml");
+  EXPECT_EQ(p.precision, "bf16");
+  EXPECT_EQ(p.describe(kSections).back(), (std::pair<std::string, std::string>{"profile.precision", "bf16"}));
+  // Everything else about the two profiles' rows is the same.
+  auto without_name_and_precision = [](KeyValues kv) {
+    kv.erase(kv.begin());
+    kv.pop_back();
+    return kv;
+  };
+  EXPECT_EQ(without_name_and_precision(d.describe(kSections)), without_name_and_precision(p.describe(kSections)));
+  EXPECT_EQ(parse("precision = \"fp32\"\n", "ok.toml").describe(kSections).back().second, "fp32");
+  EXPECT_EQ(error_of("seeds = [1]\nprecision = \"fp16\"\n"), "bad.toml:2: 'precision' must be 'fp32' or 'bf16', got 'fp16'");
+  EXPECT_EQ(error_of("precision = \"BF16\"\n"), "bad.toml:1: 'precision' must be 'fp32' or 'bf16', got 'BF16'");
+  EXPECT_EQ(error_of("precision = 16\n").rfind("bad.toml:1: 'precision' must be", 0), 0u) << error_of("precision = 16\n");
 }
 
 // Options sit at their results columns: schedule ones after batch_size, optimiser ones after ema_rate.

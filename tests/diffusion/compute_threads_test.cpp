@@ -1,5 +1,5 @@
 // Training and sampling at the paper's size are bit-identical for 1 and 2 compute threads,
-// and allocate nothing on the heap after the first step.
+// in fp32 and in bf16, and allocate nothing on the heap after the first step.
 #include <gtest/gtest.h>
 
 #include <malloc.h>
@@ -7,11 +7,13 @@
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "core/rng.hpp"
 #include "diffusion/diffusion_model.hpp"
 #include "nn/compute_threads.hpp"
+#include "nn/gemm.hpp"
 
 // Every heap allocation of the process is counted while g_counting is set: Eigen and
 // std::vector reach malloc (or aligned_alloc) whichever allocator they use. AddressSanitizer
@@ -65,10 +67,11 @@ namespace {
 
 constexpr int kBatch = 256;
 
-DiffusionOptions paper_options() {
+DiffusionOptions paper_options(nn::Precision precision = nn::Precision::kFp32) {
   DiffusionOptions o;
   o.obs_dim = 19;
   o.act_dim = 5;
+  o.precision = precision;
   return o;
 }
 
@@ -93,10 +96,10 @@ struct RunResult {
 };
 
 // Stage-1 steps, a sampling pass, then weighted (stage-2-like) steps and another pass.
-RunResult run(int threads) {
+RunResult run(int threads, nn::Precision precision = nn::Precision::kFp32) {
   const nn::ScopedComputeThreads scope(threads);
   Rng init(5), rng(6);
-  DiffusionModel model(paper_options(), kBatch, init);
+  DiffusionModel model(paper_options(precision), kBatch, init);
   RunResult r;
   for (int step = 0; step < 3; ++step) {
     const Batch b = make_batch(100 + step);
@@ -142,6 +145,23 @@ TEST(ComputeThreads, TrainingAndSamplingAreBitIdenticalForOneAndTwoThreads) {
   EXPECT_TRUE(same_bytes(one.params.data(), again.params.data(), one.params.size()));
 }
 
+// The same within bf16 (nn/gemm.hpp): its products have a fixed order of their own.
+TEST(ComputeThreads, Bf16TrainingAndSamplingAreBitIdenticalForOneAndTwoThreads) {
+  if (!nn::bf16_available()) GTEST_SKIP() << "this build or CPU has no AVX-512 BF16";
+  const RunResult one = run(1, nn::Precision::kBf16), two = run(2, nn::Precision::kBf16);
+  ASSERT_EQ(one.params.size(), two.params.size());
+  EXPECT_TRUE(same_bytes(one.params.data(), two.params.data(), one.params.size())) << "weights differ";
+  EXPECT_TRUE(same_bytes(one.ema.data(), two.ema.data(), one.ema.size())) << "EMA weights differ";
+  EXPECT_TRUE(same_bytes(one.losses.data(), two.losses.data(), one.losses.size())) << "losses differ";
+  ASSERT_EQ(one.sampled.size(), two.sampled.size());
+  EXPECT_TRUE(same_bytes(one.sampled.data(), two.sampled.data(), one.sampled.size())) << "sampled actions differ";
+  const RunResult again = run(2, nn::Precision::kBf16);
+  EXPECT_TRUE(same_bytes(two.params.data(), again.params.data(), two.params.size()));
+  // And it is another computation than fp32's.
+  const RunResult fp32 = run(1);
+  EXPECT_FALSE(same_bytes(one.params.data(), fp32.params.data(), one.params.size()));
+}
+
 TEST(ComputeThreads, SettingIsPerCallingThreadAndClamped) {
   nn::set_compute_threads(7);
   EXPECT_EQ(nn::compute_threads(), nn::kMaxComputeThreads);
@@ -169,10 +189,12 @@ TEST(ComputeThreads, AllocationCounterSeesEigenAndStandardAllocations) {
 
 TEST(ComputeThreads, NoHeapAllocationInTheTrainingLoopAfterTheFirstStep) {
   if (!DSPBENCH_COUNT_ALLOCATIONS) GTEST_SKIP() << "AddressSanitizer replaces malloc; allocations are not counted";
-  for (int threads : {1, 2}) {
+  for (auto [threads, precision] : {std::pair{1, nn::Precision::kFp32}, std::pair{2, nn::Precision::kFp32},
+                                    std::pair{1, nn::Precision::kBf16}, std::pair{2, nn::Precision::kBf16}}) {
+    if (precision == nn::Precision::kBf16 && !nn::bf16_available()) continue;
     const nn::ScopedComputeThreads scope(threads);
     Rng init(5), rng(6);
-    DiffusionModel model(paper_options(), kBatch, init);
+    DiffusionModel model(paper_options(precision), kBatch, init);
     const Batch b = make_batch(1);
     MatRM sampled;
     // First stage-1 step, first sampling pass, first stage-2 step: buffers and the helper
@@ -188,7 +210,8 @@ TEST(ComputeThreads, NoHeapAllocationInTheTrainingLoopAfterTheFirstStep) {
       model.train_step(b.obs, b.act, b.weights.data(), rng);
     }
     g_counting = false;
-    EXPECT_EQ(g_allocations.load(), 0) << "heap allocations in the loop with " << threads << " compute threads";
+    EXPECT_EQ(g_allocations.load(), 0) << "heap allocations in the loop with " << threads << " compute threads in "
+                                       << nn::precision_name(precision);
   }
 }
 

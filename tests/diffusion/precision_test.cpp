@@ -31,9 +31,10 @@ struct RunResult {
 };
 
 // A small model (the smoke profile's widths), three steps, a weighted step and a sampling pass.
-RunResult small_run(int threads) {
+RunResult small_run(int threads, nn::Precision precision = nn::Precision::kFp32) {
   const nn::ScopedComputeThreads scope(threads);
   DiffusionOptions o;
+  o.precision = precision;
   o.obs_dim = 19;
   o.act_dim = 5;
   o.hidden_dim = 64;
@@ -73,6 +74,28 @@ TEST(Precision, Fp32DefaultKeepsItsPinnedDigest) {
   const RunResult one = small_run(1);
   EXPECT_EQ(one.digest, 0x7869c386723fb360ull) << std::hex << one.digest;
   EXPECT_EQ(small_run(2).digest, one.digest);
+}
+
+// bf16 is a computation of its own, reproducible on 1 and 2 threads, and close to fp32: the losses
+// of the same draws agree to bf16's precision.
+TEST(Precision, Bf16RunIsReproducibleAndCloseToFp32) {
+  if (!nn::bf16_available()) GTEST_SKIP() << "this build or CPU has no AVX-512 BF16";
+  const RunResult bf16 = small_run(1, nn::Precision::kBf16), fp32 = small_run(1);
+  EXPECT_EQ(small_run(2, nn::Precision::kBf16).digest, bf16.digest);
+  EXPECT_NE(bf16.digest, fp32.digest);
+  ASSERT_EQ(bf16.losses.size(), fp32.losses.size());
+  for (size_t i = 0; i < bf16.losses.size(); ++i)
+    EXPECT_NEAR(bf16.losses[i], fp32.losses[i], 0.02 * fp32.losses[i]) << "step " << i;
+}
+
+// Method options list the precision only when it is not fp32 (fp32 rows keep their options).
+TEST(Precision, OptionPairsNameOnlyANonDefaultPrecision) {
+  DiffusionOptions o;
+  o.obs_dim = 3;
+  o.act_dim = 2;
+  for (const auto& kv : option_pairs(o)) EXPECT_NE(kv.first, "precision");
+  o.precision = nn::Precision::kBf16;
+  EXPECT_EQ(option_pairs(o).back(), (std::pair<std::string, std::string>{"precision", "bf16"}));
 }
 
 }  // namespace
