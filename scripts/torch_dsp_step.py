@@ -21,6 +21,13 @@ and times, at batch B (medians over --steps after --warmup, in ms):
   stage2_ms   a sampling pass, each sample's squared error to the batch's actions, the mean of
               those errors as the threshold, and a training step on the samples at or below it
 
+--precision bf16 runs the network's forward passes (training and sampling) under
+torch.autocast("cpu", dtype=torch.bfloat16), PyTorch's CPU mixed precision: its Linear layers take
+bf16 operands, the parameters, gradients and AdamW stay fp32 -- the counterpart of dspbench's
+profile precision = "bf16" (nn/gemm.hpp); compare with dspbench_micro's *Bf16 cases. Whether the
+installed PyTorch's bf16 matrix products use AVX-512 BF16 depends on its build (oneDNN); the JSON
+says which precision ran.
+
 Prints one JSON object. scripts/micro_compare.py runs it with the environment that makes Debian's
 PyTorch fast on an AVX-512 machine; by hand:
 
@@ -32,6 +39,7 @@ Needs python3-torch and libopenblas0-pthread (with the reference BLAS PyTorch is
 OPENBLAS_NUM_THREADS must match --threads: torch.set_num_threads does not size OpenBLAS's pool.
 """
 import argparse
+import contextlib
 import json
 import statistics
 import time
@@ -91,8 +99,9 @@ class DenoiserNet(nn.Module):
 
 
 class Bench:
-    def __init__(self, batch, obs_dim, act_dim):
+    def __init__(self, batch, obs_dim, act_dim, precision="fp32"):
         self.batch, self.act_dim = batch, act_dim
+        self.precision = precision
         self.net = DenoiserNet(obs_dim, act_dim)
         self.opt = torch.optim.AdamW(self.net.parameters(), lr=2e-4, weight_decay=1e-5)
         self.obs = torch.randn(batch, obs_dim)
@@ -101,12 +110,21 @@ class Bench:
         self.grid = grid
         self.grid_alpha, self.grid_sigma = vp_alpha_sigma(grid)
 
+    def mixed(self):
+        """bf16 autocast around the network's forward passes, or nothing (fp32)."""
+        if self.precision == "bf16":
+            return torch.autocast("cpu", dtype=torch.bfloat16)
+        return contextlib.nullcontext()
+
     def train_step(self, keep=None):
         t = T_MIN + (1.0 - T_MIN) * torch.rand(self.batch)
         alpha, sigma = vp_alpha_sigma(t)
         noise = torch.randn(self.batch, self.act_dim)
         noisy = alpha.unsqueeze(1) * self.actions + sigma.unsqueeze(1) * noise
-        per_sample = (self.net(noisy, t, self.net.condition(self.obs)) - noise).pow(2).mean(dim=1)
+        with self.mixed():
+            predicted = self.net(noisy, t, self.net.condition(self.obs))
+        # The loss in fp32, as dspbench computes it.
+        per_sample = (predicted.float() - noise).pow(2).mean(dim=1)
         if keep is None:
             loss = per_sample.mean()
         else:
@@ -118,10 +136,12 @@ class Bench:
     @torch.inference_mode()
     def sample5(self):
         a, s = self.grid_alpha, self.grid_sigma
-        cond = self.net.condition(self.obs)
+        with self.mixed():
+            cond = self.net.condition(self.obs)
         x = torch.randn(self.batch, self.act_dim)
         for i in range(5, 0, -1):
-            eps = self.net(x, torch.full((self.batch,), float(self.grid[i])), cond)
+            with self.mixed():
+                eps = self.net(x, torch.full((self.batch,), float(self.grid[i])), cond).float()
             # keep the implied x0 inside [-1, 1]
             eps = torch.maximum(torch.minimum(eps, (x + a[i]) / s[i]), (x - a[i]) / s[i])
             step_std = s[i - 1] / s[i] * torch.sqrt(1.0 - (a[i] / a[i - 1]) ** 2)
@@ -154,14 +174,17 @@ def main():
     parser.add_argument("--act", type=int, default=5)
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--warmup", type=int, default=20)
+    parser.add_argument("--precision", choices=("fp32", "bf16"), default="fp32",
+                        help="bf16: the forward passes under torch.autocast('cpu', dtype=torch.bfloat16)")
     args = parser.parse_args()
     if min(args.threads, args.batch, args.obs, args.act, args.steps) < 1 or args.warmup < 0:
         parser.error("--threads, --batch, --obs, --act and --steps must be positive, --warmup not negative")
     torch.set_num_threads(args.threads)
     torch.set_num_interop_threads(1)
     torch.manual_seed(0)
-    bench = Bench(args.batch, args.obs, args.act)
-    result = {"torch": torch.__version__, "threads": args.threads, "batch": args.batch, "obs": args.obs,
+    bench = Bench(args.batch, args.obs, args.act, args.precision)
+    result = {"torch": torch.__version__, "precision": args.precision, "threads": args.threads,
+              "batch": args.batch, "obs": args.obs,
               "act": args.act, "params": sum(p.numel() for p in bench.net.parameters())}
     result["stage1_ms"] = median_ms(bench.train_step, args.warmup, args.steps)
     result["sample5_ms"] = median_ms(bench.sample5, args.warmup, args.steps)
