@@ -221,10 +221,12 @@ TEST(SharedWork, Stage1KeysNameEverythingStage1Reads) {
   others.push_back(cell("dsp", 3, 3));
   others.back().filter_clean = true;
   for (const CellConfig& c : others) EXPECT_NE(stage1_key(c, profile), key) << cell_key(c, profile);
-  // Every profile key, the readings of [method.dsp] and the data's choices among them.
+  // Every profile key, the readings of [method.dsp] and the data's choices among them, and the
+  // products' precision (a bf16 stage 1 is never an fp32 group's).
   for (const std::string extra : {"[method.dsp]\nerror = \"no_jaw\"\n", "[method.dsp]\nnormalizer = \"clean\"\n",
                                   "[method.dsp]\nscore_sampler = \"ddim\"\n", "[method.dsp]\nerror_samples = 3\n",
-                                  "perturbed_kept = \"successful\"\n", "temperature = 0.5\n"}) {
+                                  "perturbed_kept = \"successful\"\n", "temperature = 0.5\n",
+                                  "precision = \"bf16\"\n"}) {
     std::string text = kProfile;
     const bool top_level = extra.rfind("[", 0) != 0;
     if (top_level) text.insert(text.find("[method.bc]"), extra);
