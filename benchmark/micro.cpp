@@ -67,9 +67,9 @@ void BM_Sample5(benchmark::State& state) {
   }
 }
 
-void BM_Stage2Step(benchmark::State& state) {
+void stage2_step(benchmark::State& state, nn::Precision precision) {
   set_threads(state);
-  Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), precision);
   std::vector<double> errors(kBatch), scratch;
   std::vector<float> weights(kBatch);
   // Half the batch from D̃, as a (25,25) mix draws it; the method's own filter (dsp/stage2_filter.hpp).
@@ -83,6 +83,7 @@ void BM_Stage2Step(benchmark::State& state) {
     benchmark::DoNotOptimize(f.model->train_step(f.obs, f.act, weights.data(), f.rng));
   }
 }
+void BM_Stage2Step(benchmark::State& state) { stage2_step(state, nn::Precision::kFp32); }
 
 void network_args(benchmark::internal::Benchmark* b) {
   b->ArgNames({"obs", "act", "threads"});
@@ -118,8 +119,13 @@ void BM_Sample5Bf16(benchmark::State& state) {
   }
 }
 
+void BM_Stage2StepBf16(benchmark::State& state) {
+  if (bf16_runs(state)) stage2_step(state, nn::Precision::kBf16);
+}
+
 BENCHMARK(BM_Stage1StepBf16)->Apply(network_args);
 BENCHMARK(BM_Sample5Bf16)->Apply(network_args);
+BENCHMARK(BM_Stage2StepBf16)->Apply(network_args);
 
 // The FMA peak of one core, measured in the same run as the other cases so that a "% of peak"
 // compares like with like: 16 independent chains of 512-bit FMAs (2 pipes × 4-cycle latency
