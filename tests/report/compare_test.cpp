@@ -159,6 +159,69 @@ TEST(Compare, DropAcrossOneArtefactIsCaughtAndNamed) {
   EXPECT_GE(l.regressions, 1);
 }
 
+// A set holding both readings of DSP's filter (only D̃ filtered, and D filtered too) is two cells
+// per setting: a key without filter_clean paired one reading's seeds with the other's, so a drop
+// in one reading was averaged into, or overwritten by, the other's runs, and a lost reading was
+// never missed.
+TEST(Compare, TheTwoFilterReadingsAreSeparateCells) {
+  auto write = [](const std::string& dir, double default_score, double clean_too_score, bool with_clean_too) {
+    std::string text = "task,method,clean,perturbed,noise,threshold,mode,seed,success_rate,status,eval_episodes,"
+                       "config_hash,profile,filter_clean\n";
+    for (int s = 1; s <= 5; ++s) {
+      const std::string seed = std::to_string(s);
+      text += "NeedlePick,dsp,25,25,gaussian,mean,online," + seed + "," + std::to_string(default_score + 0.01 * s) +
+              ",ok,20,hd" + seed + ",fake,false\n";
+      if (with_clean_too)
+        text += "NeedlePick,dsp,25,25,gaussian,mean,online," + seed + "," + std::to_string(clean_too_score + 0.01 * s) +
+                ",ok,20,hc" + seed + ",fake,true\n";
+    }
+    file_format::write_sealed(dir + "/results.csv", "results", text);
+  };
+  const std::string base = testing::fresh_dir("cmp_readings_base");
+  const std::string worse = testing::fresh_dir("cmp_readings_worse");
+  const std::string lost = testing::fresh_dir("cmp_readings_lost");
+  write(base, 0.8, 0.3, true);
+  write(worse, 0.8, 0.1, true);  // only the D-filtered-too reading drops
+  write(lost, 0.8, 0.3, false);
+  CompareOptions o;
+  o.reps = 500;
+  o.permutations = 2000;
+  const std::string setting = "task=NeedlePick method=dsp clean=25 perturbed=25 noise=gaussian threshold=mean mode=online";
+  const Comparison same = compare_results(base, base, o);
+  ASSERT_EQ(same.cells.size(), 2u) << comparison_text(same);
+  const CellComparison* plain = nullptr;
+  const CellComparison* clean_too = nullptr;
+  for (const auto& x : same.cells) (x.cell == setting ? plain : clean_too) = &x;
+  ASSERT_NE(plain, nullptr) << comparison_text(same);
+  ASSERT_NE(clean_too, nullptr) << comparison_text(same);
+  EXPECT_EQ(clean_too->cell, setting + " filter_clean=true");
+  EXPECT_EQ(plain->baseline_runs, 5);
+  EXPECT_EQ(clean_too->baseline_runs, 5);
+  EXPECT_NEAR(plain->baseline_iqm, 0.83, 1e-9);  // seeds 2..4 of 0.81..0.85
+  EXPECT_NEAR(clean_too->baseline_iqm, 0.33, 1e-9);
+  EXPECT_EQ(same.regressions, 0) << comparison_text(same);
+
+  const Comparison drop = compare_results(base, worse, o);
+  ASSERT_EQ(drop.cells.size(), 2u) << comparison_text(drop);
+  for (const auto& x : drop.cells) {
+    if (x.cell == setting) {
+      EXPECT_DOUBLE_EQ(x.difference.point, 0.0) << comparison_text(drop);
+      EXPECT_EQ(x.status, "unchanged") << comparison_text(drop);
+    } else {
+      EXPECT_EQ(x.cell, setting + " filter_clean=true");
+      EXPECT_NEAR(x.difference.point, -0.2, 1e-9) << comparison_text(drop);
+      EXPECT_EQ(x.status, "lower") << comparison_text(drop);
+    }
+  }
+
+  const Comparison gone = compare_results(base, lost, o);
+  const CellComparison* missing = find(gone, "filter_clean=true");
+  ASSERT_NE(missing, nullptr) << comparison_text(gone);
+  EXPECT_EQ(missing->status, "missing in candidate");
+  EXPECT_TRUE(missing->regression);
+  EXPECT_GE(gone.regressions, 1) << comparison_text(gone);
+}
+
 TEST(Compare, SpeedFromGoogleBenchmarkJson) {
   const std::string dir = testing::fresh_dir("cmp_speed");
   auto bench = [&](const std::string& name, double t) {
