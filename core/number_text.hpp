@@ -14,6 +14,14 @@ inline std::string fixed(double x, int digits) {
   return buffer;
 }
 
+// The tables' and curves' two digits: fixed(x, 2), except that a value which rounds to zero from
+// below prints "0.00", not "-0.00" (a CI bound of -0.001 is no negative score).
+inline std::string two_digits(double x) {
+  std::string s = fixed(x, 2);
+  if (s == "-0.00") s = "0.00";
+  return s;
+}
+
 // "%.9g": enough digits for a float to read back exactly.
 inline std::string float_text(double x) {
   char buffer[32];

@@ -12,13 +12,12 @@
 
 namespace dspbench::report::claim_rules {
 
-inline std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 inline std::string fmt_ci(const IntervalEstimate& e, int digits = 2) {
-  return fmt(e.point, digits) + " [" + fmt(e.low, digits) + ", " + fmt(e.high, digits) + "]";
+  return text::fixed(e.point, digits) + " [" + text::fixed(e.low, digits) + ", " + text::fixed(e.high, digits) + "]";
 }
 // A relative gain as a percentage; a replicate whose baseline mean is 0 is unbounded.
 constexpr double kUnbounded = 1e9;
-inline std::string pct(double g) { return g >= kUnbounded / 2 ? "+inf %" : (g >= 0 ? "+" : "") + fmt(100 * g, 1) + " %"; }
+inline std::string pct(double g) { return g >= kUnbounded / 2 ? "+inf %" : (g >= 0 ? "+" : "") + text::fixed(100 * g, 1) + " %"; }
 inline std::string pct_ci(const IntervalEstimate& e) { return pct(e.point) + " [" + pct(e.low) + ", " + pct(e.high) + "]"; }
 
 inline const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };

@@ -160,8 +160,8 @@ ClaimCheck gain_claim(const ClaimSpec& s, const ClaimInputs& in, bool action) {
   c.verdict = relative_verdict(ci, claimed, why);
   c.evidence = "gain " + pct_ci(ci) + " over " + std::to_string(x.tasks()) + " cells of " + std::to_string(task_names.size()) +
                " tasks, " + std::to_string(x.runs()) + " / " + std::to_string(y.runs()) + " runs per cell (" +
-               s.method_label + " / " + s.versus_label + "); mean " + s.method_label + " " + fmt(mean(x)) + ", mean " +
-               s.versus_label + " " + fmt(mean(y)) + "." + why;
+               s.method_label + " / " + s.versus_label + "); mean " + s.method_label + " " + text::fixed(mean(x), 2) + ", mean " +
+               s.versus_label + " " + text::fixed(mean(y), 2) + "." + why;
   return c;
 }
 

@@ -26,7 +26,7 @@ ClaimCheck beats_baseline(const ClaimSpec& s, const ClaimInputs& in) {
     Rng r = in.root.child("claim/dsp-vs-bc");
     const auto ci = bootstrap_difference_ci(x, y, kIqm, r, in.reps);
     c.verdict = difference_verdict(ci);
-    c.evidence = "IQM " + s.method_label + " " + fmt(iqm(x)) + " vs " + s.versus_label + " " + fmt(iqm(y)) + " over " +
+    c.evidence = "IQM " + s.method_label + " " + text::fixed(iqm(x), 2) + " vs " + s.versus_label + " " + text::fixed(iqm(y), 2) + " over " +
                  std::to_string(s.tasks.size()) + " tasks × " + std::to_string(x.runs()) + " runs; difference " + fmt_ci(ci) + ".";
   }
   return c;
@@ -84,7 +84,7 @@ ClaimCheck online_beats_offline(const ClaimSpec& s, const ClaimInputs& in) {
     const auto diff = bootstrap_difference_ci(x, y, kIqm, r1, in.reps);
     const auto poi = probability_of_improvement_ci(x, y, r2, 2000);
     c.verdict = difference_verdict(diff);
-    c.evidence = "IQM " + s.mode + " " + fmt(iqm(x)) + " vs " + s.versus_mode + " " + fmt(iqm(y)) + "; difference " +
+    c.evidence = "IQM " + s.mode + " " + text::fixed(iqm(x), 2) + " vs " + s.versus_mode + " " + text::fixed(iqm(y), 2) + "; difference " +
                  fmt_ci(diff) + "; P(" + s.mode + " > " + s.versus_mode + ") " + fmt_ci(poi) + ".";
   }
   return c;

@@ -14,7 +14,7 @@
 namespace dspbench::report {
 
 namespace {
-std::string two_digits(double x) { return text::fixed(x, 2); }
+using text::two_digits;  // means of success rates: never below zero, so never "-0.00"
 
 std::string setting_of(const ResultRecord& r) {
   if (r.perturbed == 0) return std::to_string(r.clean) + " clean";

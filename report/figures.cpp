@@ -22,7 +22,6 @@ namespace dspbench::report {
 
 namespace {
 
-std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 const Statistic kIqm = [](const ScoreMatrix& m) { return iqm(m); };
 
 // A figure's file stem: letters, digits, '_' and '-' only. Names come from results rows and grids
@@ -111,7 +110,7 @@ struct Drawing {
         dat << "# " << n.noise << " (threshold " << n.threshold << "): step recall accuracy, means over " << runs << " runs\n";
         for (const auto& [step, v] : by_step) {
           const double a = avg(v.first), b = avg(v.second);
-          dat << step << " " << (std::isfinite(a) ? fmt(a, 4) : "NaN") << " " << (std::isfinite(b) ? fmt(b, 4) : "NaN") << "\n";
+          dat << step << " " << (std::isfinite(a) ? text::fixed(a, 4) : "NaN") << " " << (std::isfinite(b) ? text::fixed(b, 4) : "NaN") << "\n";
         }
         dat << "\n\n";
         const std::string idx = std::to_string(blocks), lc = std::to_string(blocks + 1);
@@ -165,8 +164,8 @@ struct Drawing {
               if (std::isfinite(r.stage2_kept_fraction)) kept += r.stage2_kept_fraction, ++n_kept;
               if (std::isfinite(r.stage2_perturbed_kept_fraction)) dtilde_kept += r.stage2_perturbed_kept_fraction, ++n_dtilde;
             }
-          kept_columns += " " + (n_kept ? fmt(kept / n_kept, 4) : std::string("NaN")) + " " +
-                          (n_dtilde ? fmt(dtilde_kept / n_dtilde, 4) : std::string("NaN"));
+          kept_columns += " " + (n_kept ? text::fixed(kept / n_kept, 4) : std::string("NaN")) + " " +
+                          (n_dtilde ? text::fixed(dtilde_kept / n_dtilde, 4) : std::string("NaN"));
           if (v.empty()) {
             dat << " NaN NaN NaN";
             continue;
@@ -274,7 +273,7 @@ struct Drawing {
                                "Success rate of the policy at each checkpoint (the EMA weights for the diffusion methods, the same "
                                "evaluation scenes as the final row): mean over seeds, bars from the lowest to the highest seed, "
                                "from cells/*.curve.csv. '(not flat)': the last three checkpoints' means span more than " +
-                                   fmt(kFlatTolerance, 1) + "."});
+                                   text::fixed(kFlatTolerance, 1) + "."});
     }
   }
 

@@ -20,7 +20,6 @@
 namespace dspbench::report {
 
 namespace {
-std::string fmt(double x, int digits = 2) { return text::fixed(x, digits); }
 bool have_program(const std::string& program) { return !find_program(program).empty(); }
 }  // namespace
 
@@ -171,10 +170,10 @@ ReportFiles write_report(const std::string& results_dir, const std::string& prof
          "is not shown here. The reference set (reference/README.md) has curves at its profile.</p>\n";
   else if (rising.empty())
     h << "<p class=\"note\">Converged: all " << curves.size() << " curves are flat over their last three checkpoints (within "
-      << fmt(kFlatTolerance, 1) << ", " << kMinCheckpoints << " checkpoints at least).</p>\n";
+      << text::fixed(kFlatTolerance, 1) << ", " << kMinCheckpoints << " checkpoints at least).</p>\n";
   else {
     h << "<p class=\"note\"><b>Not converged at profile " << html_escape(profile) << "</b>: " << rising.size() << " of "
-      << curves.size() << " curves still change by more than " << fmt(kFlatTolerance, 1)
+      << curves.size() << " curves still change by more than " << text::fixed(kFlatTolerance, 1)
       << " over their last three checkpoints, or have fewer than " << kMinCheckpoints
       << " checkpoints to judge by; the tables' cells with these methods are not shown to be plateau values:</p><ul>\n";
     for (const auto& r : rising) h << "<li>" << html_escape(r) << "</li>\n";

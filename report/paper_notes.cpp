@@ -10,7 +10,6 @@
 namespace dspbench::report {
 
 namespace {
-std::string fmt(double x) { return text::fixed(x, 2); }
 std::string pct(double g) {
   char b[64];
   std::snprintf(b, sizeof b, "%+.1f %%", 100 * g);
@@ -78,7 +77,7 @@ std::vector<std::string> paper_inconsistencies(const std::map<std::string, Paper
   {
     double d, x;
     if (number("baselines", "BiPegTransfer", "DSP", d) && number("baselines", "BiPegTransfer", "DEX", x) && x > 0)
-      out.push_back("The text's +355 % on BiPegTransfer is DSP " + fmt(d) + " / DEX " + fmt(x) + " − 1 = " + pct(d / x - 1) +
+      out.push_back("The text's +355 % on BiPegTransfer is DSP " + text::fixed(d, 2) + " / DEX " + text::fixed(x, 2) + " − 1 = " + pct(d / x - 1) +
                     " in the baselines table (a relative gain, truncated rather than rounded).");
   }
   // ... and the Aggregate rows of mixes, read the same relative way.

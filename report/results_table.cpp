@@ -9,21 +9,14 @@
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
 #include "core/file_format.hpp"
+#include "core/number_text.hpp"
 #include "core/rng.hpp"
 #include "report/stats.hpp"
 
 namespace dspbench::report {
 
 namespace {
-std::string two_digits(double x) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(2);
-  out << x;
-  std::string s = out.str();
-  if (s == "-0.00") s = "0.00";
-  return s;
-}
+using text::two_digits;
 std::string signed_two(double x) {
   const std::string s = two_digits(x);
   return (s[0] == '-' || s == "0.00") ? s : "+" + s;
