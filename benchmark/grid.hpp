@@ -97,10 +97,16 @@ std::vector<PlannedCell> shard_cells(const std::vector<PlannedCell>& cells, cons
 // Parses "I/N" (1 <= I <= N); throws naming --shard.
 std::pair<int, int> parse_shard(const std::string& text);
 
-// Cost model, measured once on the development machine (2-core x86-64, -O3 -march=native,
-// single-threaded Eigen GEMMs; see the constants in grid.cpp). CPU-seconds for one cell × seed.
+// Cost model: CPU-seconds for one cell × seed run on its own, from per-step times measured on
+// the development machine (2-vCPU Zen 5, one thread per cell): a method's training and policy
+// call in its registry entry (benchmark/methods.cpp; offline DSP is charged one scoring pass over
+// its droppable rows, online DSP one per stage-2 batch), a task's env step in its own
+// (envs/registry.cpp), the per-cell overhead in grid.cpp. With eval_every, one evaluation per
+// checkpoint, and a checkpoint at the last step is the final evaluation, not one more.
 double estimated_cpu_seconds(const CellConfig& config, const Profile& profile);
-// Its parts: what the sweep's shared work (benchmark/shared_work.hpp) takes off some cells.
+// Its parts, so that the sweep's shared work (benchmark/shared_work.hpp: shared_cost) can take
+// off what a cell does not run itself: demonstrations generated once per set, a shared stage 1,
+// a twin's row given by another cell's run.
 struct CostParts {
   double overhead = 0, train = 0, demos = 0, evaluation = 0;
   // Of train and evaluation: the method's shared stage 1 (MethodEntry::stage1) and its checkpoints.
