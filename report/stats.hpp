@@ -1,5 +1,8 @@
 // Aggregate statistics and stratified-bootstrap confidence intervals, following rliable
-// (Agarwal et al., 2021) as pinned in /work/shared/reference/diffusion_and_stats.md §11.
+// (Agarwal et al., "Deep Reinforcement Learning at the Edge of the Statistical Precipice",
+// NeurIPS 2021; github.com/google-research/rliable): the aggregates (IQM, mean, median, optimality
+// gap, probability of improvement) of its rliable/metrics.py, the bootstraps (StratifiedBootstrap,
+// StratifiedIndependentBootstrap, get_interval_estimates) of its rliable/library.py.
 //
 // Layout: a ScoreMatrix holds one algorithm's scores, runs × tasks. Every task has the same
 // number of runs, because the stratified bootstrap resamples runs within each task and
