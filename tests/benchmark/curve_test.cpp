@@ -38,9 +38,27 @@ TEST(Curves, CheckpointsLeaveTheRunUnchanged) {
     const CellRun curved = run_cell(cell(method), tiny(5), 1);
     EXPECT_TRUE(plain.curve.empty());
     ASSERT_EQ(curved.curve.size(), 4u) << method;
-    for (const char* column : {"success_rate", "successes", "mean_return", "final_loss", "train_steps", "filter_recall",
-                               "stage2_kept_fraction"})
+    // Only columns the method fills: an empty filter column equals another whatever the run did.
+    const bool filters = method == "dsp";
+    std::vector<std::string> columns = {"success_rate", "successes", "mean_return", "final_loss", "train_steps"};
+    if (filters) columns.insert(columns.end(), {"filter_recall", "filter_kept_fraction", "filter_threshold",
+                                                "stage2_kept_fraction", "stage2_threshold_mean"});
+    for (const std::string& column : columns) {
+      EXPECT_NE(plain.row.get(column), "") << method << " " << column;
       EXPECT_EQ(plain.row.get(column), curved.row.get(column)) << method << " " << column;
+    }
+    EXPECT_EQ(plain.row.get("train_steps"), "20") << method;
+    if (!filters) {
+      EXPECT_EQ(curved.row.get("filter_recall") + curved.row.get("stage2_kept_fraction"), "") << method;
+    }
+    // DSP's filter saw the same batches: the same log, window by window.
+    ASSERT_EQ(plain.filter_log.size(), curved.filter_log.size()) << method;
+    EXPECT_EQ(plain.filter_log.empty(), !filters) << method;
+    for (size_t i = 0; i < plain.filter_log.size(); ++i) {
+      EXPECT_EQ(plain.filter_log[i].step, curved.filter_log[i].step) << method << " window " << i;
+      EXPECT_EQ(plain.filter_log[i].dropped, curved.filter_log[i].dropped) << method << " window " << i;
+      EXPECT_EQ(plain.filter_log[i].threshold, curved.filter_log[i].threshold) << method << " window " << i;
+    }
     EXPECT_EQ(curved.curve.back().step, 20);
     EXPECT_EQ(std::to_string(curved.curve.back().eval.successes), curved.row.get("successes")) << method;
     EXPECT_EQ(curved.curve.front().step, 5);

@@ -52,10 +52,47 @@ TEST(Profile, UnknownProfileSuggestsNearest) {
   }
 }
 
+// describe_profile is what a row's profile columns and its cache key hold: it must carry every
+// value the profile sets (and nothing of how the file was written), so the same profile written
+// another way keys the same cells and one changed value keys others.
 TEST(Profile, DescribeIsStable) {
-  const Profile p = load_profile("quick");
-  EXPECT_EQ(canonical_text(describe_profile(p)), canonical_text(describe_profile(load_profile("quick"))));
-  EXPECT_EQ(describe_profile(p).front().second, "quick");
+  const Profile quick = load_profile("quick");
+  auto value = [](const KeyValues& d, const std::string& key) {
+    for (const auto& [k, v] : d)
+      if (k == key) return v;
+    return std::string("(no column ") + key + ")";
+  };
+  const KeyValues d = describe_profile(quick);
+  EXPECT_EQ(d.front(), (std::pair<std::string, std::string>{"profile", "quick"}));
+  EXPECT_EQ(value(d, "profile.seeds"), "1 2 3");
+  EXPECT_EQ(value(d, "profile.eval_episodes"), "20");
+  EXPECT_EQ(value(d, "profile.batch_size"), "128");
+  EXPECT_EQ(value(d, "profile.bc_steps"), "1500");
+  EXPECT_EQ(value(d, "profile.dp_steps"), "1500");
+  EXPECT_EQ(value(d, "profile.dsp_stage1_steps"), "750");
+  EXPECT_EQ(value(d, "profile.dsp_stage2_steps"), "750");
+  EXPECT_EQ(value(d, "profile.filter_log_every"), "100");
+  EXPECT_EQ(value(d, "profile.ema_rate"), "0.995");  // not set: the default, shortest text
+  EXPECT_EQ(value(d, "profile.temperature"), "1");
+
+  // The same values in another order, sections first, under another file name: the same text.
+  const std::string a = "name = \"x\"\nseeds = [1, 2]\nbatch_size = 64\ntemperature = 0.5\n"
+                        "[method.bc]\nsteps = 30\n[method.dsp]\nstage1_steps = 10\nstage2_steps = 20\n";
+  const std::string b = "temperature = 0.5\nbatch_size = 64\nseeds = [1, 2]\nname = \"x\"\n"
+                        "[method.dsp]\nstage2_steps = 20\nstage1_steps = 10\n[method.bc]\nsteps = 30\n";
+  const std::string text_a = canonical_text(describe_profile(parse_profile(a, "a.toml")));
+  EXPECT_EQ(text_a, canonical_text(describe_profile(parse_profile(b, "elsewhere/b.toml"))));
+  // One value changed, in the top level or in a method's section: another text.
+  std::string other = a;
+  other.replace(other.find("temperature = 0.5"), 17, "temperature = 0.25");
+  EXPECT_NE(text_a, canonical_text(describe_profile(parse_profile(other, "a.toml"))));
+  other = a;
+  other.replace(other.find("stage2_steps = 20"), 17, "stage2_steps = 21");
+  EXPECT_NE(text_a, canonical_text(describe_profile(parse_profile(other, "a.toml"))));
+  // A value set to its default is the same profile as one that leaves it out.
+  EXPECT_EQ(text_a, canonical_text(describe_profile(parse_profile(a + "[method.dp]\n", "a.toml"))));
+  EXPECT_EQ(canonical_text(describe_profile(parse_profile("name = \"x\"\n", "c.toml"))),
+            canonical_text(describe_profile(parse_profile("name = \"x\"\nema_rate = 0.995\n", "c.toml"))));
 }
 
 // results.csv keeps the columns it has always had, in their order, now filled from the sections;

@@ -2,6 +2,8 @@
 // print --, aggregates pool tasks, captions state the protocol.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <set>
 
 #include "core/atomic_file.hpp"
@@ -37,22 +39,39 @@ TEST(PaperTables, EveryPaperKeyIsInReportedCsv) {
   EXPECT_EQ(per_table["mixes"], 84);
 }
 
+// Every NeedlePick cell of noise_types: "<Noise>/Perturbed" is dp and "<Noise>/DSP" is online DSP
+// at the text's threshold for that noise (strict for trajectory-level types, mean otherwise), all
+// at (25,25) under that noise; each of the 6 noises × 2 methods exactly once.
 TEST(PaperTables, NoiseTypesColumnsMapToMethods) {
   const auto tables = testing::paper_layout().paper_tables();
   const auto& nt = tables[1];
-  bool found = false;
-  for (const auto& c : nt.cells)
-    if (c.setting == "NeedlePick" && c.method_label == "Gaussian/Perturbed") {
-      found = true;
-      EXPECT_EQ(c.method, "dp");
-      EXPECT_EQ(c.noise, "gaussian");
-      EXPECT_EQ(c.clean, 25);
-      EXPECT_EQ(c.perturbed, 25);
-    } else if (c.setting == "NeedlePick" && c.method_label == "Type2/DSP") {
-      EXPECT_EQ(c.threshold, "strict");  // the text's threshold for trajectory-level noise
-      EXPECT_EQ(c.mode, "online");
+  ASSERT_EQ(nt.name, "noise_types");
+  std::map<std::string, int> seen;
+  for (const auto& c : nt.cells) {
+    if (c.setting != "NeedlePick") continue;
+    ++seen[c.method_label];
+    const auto slash = c.method_label.find('/');
+    ASSERT_NE(slash, std::string::npos) << c.method_label;
+    std::string noise = c.method_label.substr(0, slash);
+    std::transform(noise.begin(), noise.end(), noise.begin(), [](unsigned char ch) { return std::tolower(ch); });
+    const std::string method = c.method_label.substr(slash + 1);
+    EXPECT_EQ(c.noise_of("NeedlePick"), noise) << c.method_label;
+    EXPECT_EQ(c.clean, 25) << c.method_label;
+    EXPECT_EQ(c.perturbed, 25) << c.method_label;
+    if (method == "Perturbed") {
+      EXPECT_EQ(c.method, "dp") << c.method_label;
+    } else {
+      EXPECT_EQ(method, "DSP") << c.method_label;
+      EXPECT_EQ(c.method, "dsp") << c.method_label;
+      EXPECT_EQ(c.threshold, noise.rfind("type", 0) == 0 ? "strict" : "mean") << c.method_label;  // the text's thresholds
+      EXPECT_EQ(c.mode, "online") << c.method_label;
+      EXPECT_FALSE(c.filter_clean) << c.method_label;
     }
-  EXPECT_TRUE(found);
+  }
+  std::map<std::string, int> expected;
+  for (const std::string noise : {"Gaussian", "Uniform", "Poisson", "Type1", "Type2", "Type3"})
+    for (const std::string method : {"Perturbed", "DSP"}) expected[noise + "/" + method] = 1;
+  EXPECT_EQ(seen, expected);
 }
 
 TEST(PaperTables, AggregatesEmptyCellsBoldAndCaption) {
