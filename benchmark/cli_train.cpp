@@ -1,6 +1,8 @@
 // dspbench train: one cell, one result row.
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "benchmark/cell.hpp"
 #include "benchmark/cli.hpp"
@@ -12,11 +14,22 @@
 #include "core/error.hpp"
 #include "core/method.hpp"
 #include "core/file_format.hpp"
+#include "data/action_noise.hpp"
 #include "data/demonstrations.hpp"
+#include "dsp/thresholds/thresholds.hpp"
 #include "envs/env.hpp"
 #include "core/profile.hpp"
 
 namespace dspbench::cli {
+
+namespace {
+// "a, b or c": the help names what the registries hold, so a registered method is in it.
+std::string either(const std::vector<std::string>& names) {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  return out;
+}
+}  // namespace
 
 Subcommand add_train(CLI::App& app) {
   struct Args {
@@ -28,11 +41,13 @@ Subcommand add_train(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* sub = app.add_subcommand("train", "Generate data, train one method, evaluate, write one result row");
   sub->add_option("--task", a->cell.task, "Task name")->required();
-  sub->add_option("--method", a->cell.method, "bc, dp or dsp")->required();
+  sub->add_option("--method", a->cell.method,
+                  either(method_registry().names()) + " (`dspbench methods` lists their labels and options)")
+      ->required();
   add_number(sub, "--clean", a->cell.clean, "Clean episodes N")->required();
   add_number(sub, "--perturbed", a->cell.perturbed, "Perturbed episodes Ñ");
-  sub->add_option("--noise", a->cell.noise, "gaussian, uniform, poisson, type1, type2 or type3")->capture_default_str();
-  sub->add_option("--threshold", a->cell.threshold, "DSP threshold (mean, strict, strict_var, loose, otsu, gmm, kmeans)")
+  sub->add_option("--noise", a->cell.noise, either(noise_names()))->capture_default_str();
+  sub->add_option("--threshold", a->cell.threshold, "DSP threshold (" + either(thresholds::threshold_names()) + ")")
       ->capture_default_str();
   sub->add_option("--mode", a->cell.mode, "DSP filtering mode: online or offline")->capture_default_str();
   add_bool(sub, "--filter-clean", a->cell.filter_clean,

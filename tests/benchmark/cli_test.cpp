@@ -177,6 +177,31 @@ TEST(Cli, ExpertJsonHasTheDocumentedFields) {
   EXPECT_GE(j["success_rate"].get<double>(), 0.8);
 }
 
+// train --help names the methods, noises and thresholds the registries hold (it said "bc, dp or
+// dsp" when six methods were registered): the list is the first column of `dspbench methods`.
+TEST(Cli, TrainHelpNamesEveryRegisteredMethod) {
+  const CommandResult methods = run("methods");
+  ASSERT_EQ(methods.exit_code, 0) << methods.out;
+  std::vector<std::string> names;
+  std::istringstream lines(methods.out);
+  std::string line;
+  std::getline(lines, line);  // the header
+  while (std::getline(lines, line))
+    if (!line.empty()) names.push_back(line.substr(0, line.find(' ')));
+  ASSERT_GE(names.size(), 6u) << methods.out;
+  std::string listed;
+  for (size_t i = 0; i < names.size(); ++i) listed += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  EXPECT_EQ(listed.rfind("bc, dp, dsp, clean_only, oracle", 0), 0u) << listed;  // and any registered since
+  const CommandResult help = run("train --help");
+  ASSERT_EQ(help.exit_code, 0) << help.out;
+  EXPECT_NE(help.out.find("--method TEXT REQUIRED      " + listed + " (`dspbench methods` lists"), std::string::npos)
+      << help.out;
+  EXPECT_NE(help.out.find("--noise TEXT=none           gaussian, uniform, poisson, type1, type2 or type3\n"),
+            std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("DSP threshold (mean, strict, strict_var, loose, otsu, gmm or kmeans)"), std::string::npos)
+      << help.out;
+}
+
 TEST(Cli, TasksListsNeedleReach) {
   const CommandResult r = run("tasks");
   ASSERT_EQ(r.exit_code, 0);
