@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/psm_kinematics.hpp"
+#include "envs/waypoint_expert.hpp"
 
 namespace dspbench {
 namespace {
@@ -42,10 +43,7 @@ class BiWaypointOracle {
     bool done = true;
     for (int i = 0; i < 2; ++i) {
       const Vector3d e = wp.position[i] - eef[i];
-      Vector3d d = e / (0.01 * S);
-      const double largest = d.cwiseAbs().maxCoeff();
-      if (largest > 1.0) d /= largest;
-      a.segment<3>(5 * i) = params_.gain * d;
+      a.segment<3>(5 * i) = waypoint_velocity(e, params_.gain);
       // Raw difference, not wrapped (SurRoL quirk 3).
       const double r = std::clamp((wp.rotation[i] - angle[i]) / params_.rotation_unit, -1.0, 1.0);
       a[5 * i + 3] = r;
@@ -61,38 +59,6 @@ class BiWaypointOracle {
   std::vector<BiWaypoint> waypoints_;
   BiOracleParams params_;
   size_t next_ = 0;
-};
-
-// A variant runs its own list; a shadow clean oracle fed the same states labels deviation.
-class BiExpert : public Expert {
- public:
-  BiExpert(const BiPsmEnv& env, bool pitch, BiWaypointOracle variant, std::optional<BiWaypointOracle> clean)
-      : env_(env), pitch_(pitch), variant_(std::move(variant)), clean_(std::move(clean)) {}
-
-  VecD act() override {
-    std::array<Vector3d, 2> eef;
-    std::array<double, 2> angle;
-    for (int i = 0; i < 2; ++i) {
-      eef[i] = env_.arm(i).eef_position();
-      const Vector3d euler = psm::euler_xyz(env_.arm(i).eef_pose().linear());
-      angle[i] = pitch_ ? euler.y() : euler.z();
-    }
-    VecD a = variant_.act(eef, angle);
-    if (clean_ && !deviating_) {
-      const VecD c = clean_->act(eef, angle);
-      if (c != a) deviating_ = true;
-    }
-    return a;
-  }
-  bool deviating() const override { return deviating_; }
-  int waypoint() const override { return variant_.next(); }
-
- private:
-  const BiPsmEnv& env_;
-  bool pitch_;
-  BiWaypointOracle variant_;
-  std::optional<BiWaypointOracle> clean_;
-  bool deviating_ = false;
 };
 
 }  // namespace
@@ -239,10 +205,7 @@ StepResult BiPsmEnv::step(const VecD& action) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": step() called before reset()");
   DSP_DEMAND(action.size() == kActDim, task_name() << " expects an action of size " << kActDim << ", got " << action.size());
   double a[kActDim];
-  for (int i = 0; i < kActDim; ++i) {
-    if (!std::isfinite(action[i])) return observe(false);
-    a[i] = std::clamp(action[i], -1.0, 1.0);
-  }
+  if (!clipped_action(action, a)) return observe(false);
   // _set_action, PSM1 then PSM2: move, then grasp activation (previous step's contacts) or release.
   for (int i = 0; i < 2; ++i) {
     const double* arm_action = a + 5 * i;
@@ -277,12 +240,7 @@ void BiPsmEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
   place_body_at_rest(*object_, to_bt(com_pose));
 }
 
-double BiPsmEnv::aligned_yaw(double object_yaw, int index) const {
-  const double a = psm::wrap_angle(object_yaw);
-  const double b = psm::wrap_angle(object_yaw + psm::kPi);
-  const double start = start_yaw_[index];
-  return std::abs(psm::wrap_angle(a - start)) <= std::abs(psm::wrap_angle(b - start)) ? a : b;
-}
+double BiPsmEnv::aligned_yaw(double object_yaw, int index) const { return psm::aligned_yaw(object_yaw, start_yaw_[index]); }
 
 bool BiPsmEnv::state_is_finite() const {
   if (!body_state_finite(*object_)) return false;
@@ -315,9 +273,7 @@ StepResult BiPsmEnv::observe(bool finite) const {
     }
   }
   r.desired_goal = goal_;
-  r.finite = finite && r.observation.allFinite();
-  r.success = r.finite && task_success();
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite, [&] { return task_success(); });
   return r;
 }
 
@@ -325,11 +281,19 @@ std::unique_ptr<Expert> BiPsmEnv::make_expert(int perturbation, Rng& rng) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": make_expert() called before reset()");
   const BiOracleParams params = oracle_params();
   const bool pitch = rotation_mode() == PsmArm::RotationMode::kPitch;
-  if (perturbation == 0) {
-    return std::make_unique<BiExpert>(*this, pitch, BiWaypointOracle(clean_waypoints(), params), std::nullopt);
-  }
-  return std::make_unique<BiExpert>(*this, pitch, BiWaypointOracle(perturbed_waypoints(perturbation, rng), params),
-                                    BiWaypointOracle(clean_waypoints(), params));
+  auto sense = [this, pitch] {
+    std::array<Vector3d, 2> eef;
+    std::array<double, 2> angle;
+    for (int i = 0; i < 2; ++i) {
+      eef[i] = arm(i).eef_position();
+      const Vector3d euler = psm::euler_xyz(arm(i).eef_pose().linear());
+      angle[i] = pitch ? euler.y() : euler.z();
+    }
+    return std::make_tuple(eef, angle);
+  };
+  return shadowed_expert<BiWaypointOracle>(
+      perturbation, sense, [&] { return BiWaypointOracle(clean_waypoints(), params); },
+      [&] { return BiWaypointOracle(perturbed_waypoints(perturbation, rng), params); });
 }
 
 std::vector<double> BiPsmEnv::state_vector() const {

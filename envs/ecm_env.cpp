@@ -54,10 +54,7 @@ StepResult EcmEnv::step(const VecD& action) {
   const int n = spec().act_dim;
   DSP_DEMAND(action.size() == n, task_name() << " expects an action of size " << n << ", got " << action.size());
   double a[3] = {0, 0, 0};
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(action[i])) return observe(false);
-    a[i] = std::clamp(action[i], -1.0, 1.0);
-  }
+  if (!clipped_action(action, a)) return observe(false);
   apply_action(a);
   simulate_step();
   const bool finite = state_is_finite();

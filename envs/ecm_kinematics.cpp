@@ -21,12 +21,7 @@ constexpr double kInsertionOffset = 0.3822;
 constexpr double kToolLength = 0.3829;
 
 Isometry3d dh_link_i(const Joints& q, int i) {
-  switch (i) {
-    case 1: return dh::link(kPi / 2, 0, q[0] + kPi / 2, 0);
-    case 2: return dh::link(-kPi / 2, 0, q[1] - kPi / 2, 0);
-    case 3: return dh::link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
-    default: return dh::link(0, 0, q[3], kToolLength);
-  }
+  return i <= 3 ? dh::rcm_link(q, i, kInsertionOffset) : dh::link(0, 0, q[3], kToolLength);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/ecm_env.hpp"
-#include "envs/ecm_tasks.hpp"
+#include "envs/tasks.hpp"
 #include "envs/psm_kinematics.hpp"
 
 namespace dspbench {
@@ -94,9 +94,7 @@ StepResult EcmReachEnv::observe(bool finite) const {
   r.observation.resize(6);
   write_robot_state(r.observation.data());
   r.desired_goal = goal_;
-  r.finite = finite && r.observation.allFinite();
-  r.success = r.finite && (end_world().translation() - goal_).norm() < kSuccessDistance;
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite, [&] { return (end_world().translation() - goal_).norm() < kSuccessDistance; });
   return r;
 }
 
@@ -150,9 +148,7 @@ StepResult MisOrientEnv::observe(bool finite) const {
   for (int i = 0; i < 3; ++i) r.observation[6 + i] = e[i];
   r.desired_goal = VecD::Zero(1);
   const double m = misorientation();
-  r.finite = finite && r.observation.allFinite() && std::isfinite(m);
-  r.success = r.finite && std::abs(m) < kSuccessAngle;
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite && std::isfinite(m), [&] { return std::abs(m) < kSuccessAngle; });
   return r;
 }
 

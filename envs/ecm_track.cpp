@@ -7,7 +7,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/ecm_env.hpp"
-#include "envs/ecm_tasks.hpp"
+#include "envs/tasks.hpp"
 
 namespace dspbench {
 namespace {
@@ -140,9 +140,7 @@ StepResult StaticTrackEnv::observe(bool finite) const {
   r.observation.resize(10);
   write_tracking_observation(r.observation.data());
   r.desired_goal = VecD::Zero(3);
-  r.finite = finite && r.observation.allFinite();
-  r.success = r.finite && image_.centroid.norm() < kSuccessRadius;
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite, [&] { return image_.centroid.norm() < kSuccessRadius; });
   return r;
 }
 

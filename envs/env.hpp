@@ -2,6 +2,8 @@
 // state an Env holds (what is happening now), as MuJoCo splits mjModel from mjData.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -50,6 +52,25 @@ struct StepResult {
   // False when the physics state turned non-finite; the episode must end as a failure.
   bool finite = true;
 };
+
+// Env::step's action: each entry clipped to [-1, 1] into `out` (action.size() of them); false,
+// and `out` incomplete, when an entry is not finite (the step then ends the episode as a failure).
+inline bool clipped_action(const VecD& action, double* out) {
+  for (Eigen::Index i = 0; i < action.size(); ++i) {
+    if (!std::isfinite(action[i])) return false;
+    out[i] = std::clamp(action[i], -1.0, 1.0);
+  }
+  return true;
+}
+
+// SurRoL's sparse outcome of a step: finite when the physics state (`finite`) and the observation
+// are; a success only then, by `success()` (not called otherwise); reward 0 on success, else -1.
+template <class Success>
+void score_sparse(StepResult& r, bool finite, Success&& success) {
+  r.finite = finite && r.observation.allFinite();
+  r.success = r.finite && success();
+  r.reward = r.success ? 0.0 : -1.0;
+}
 
 // A scripted expert for one episode. Created after Env::reset; reads privileged state.
 class Expert {

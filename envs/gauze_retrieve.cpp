@@ -77,16 +77,10 @@ OracleParams GauzeRetrieveEnv::oracle_params() const {
 }
 
 std::vector<GraspWaypoint> GauzeRetrieveEnv::clean_waypoints() const {
-  const Vector3d g = object_pose().translation();
-  const double above = z0_ + (-0.0007 + 0.0102 + 0.005) * S;
-  const double grasp = z0_ + (-0.0007 + 0.0102) * S;
-  return {
-      {Vector3d(g.x(), g.y(), above), 0.5},
-      {Vector3d(g.x(), g.y(), grasp), 0.5},
-      {Vector3d(g.x(), g.y(), grasp), -0.5},
-      {Vector3d(g.x(), g.y(), above), -0.5},
-      {goal_ + Vector3d(0, 0, 0.0102 * S), -0.5},
-  };
+  std::vector<GraspWaypoint> out = grasp_from_above(object_pose().translation(), z0_);
+  out.push_back({out.front().position, -0.5});  // lift back to the approach height before carrying
+  out.push_back({carry_point(goal_), -0.5});
+  return out;
 }
 
 std::vector<GraspWaypoint> GauzeRetrieveEnv::perturbed_waypoints(int perturbation, Rng& rng) const {

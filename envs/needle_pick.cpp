@@ -77,15 +77,9 @@ OracleParams NeedlePickEnv::oracle_params() const {
 }
 
 std::vector<GraspWaypoint> NeedlePickEnv::clean_waypoints() const {
-  const Vector3d apex = waypoint_link_pose().translation();
-  const double above = z0_ + (-0.0007 + 0.0102 + 0.005) * S;
-  const double grasp = z0_ + (-0.0007 + 0.0102) * S;
-  return {
-      {Vector3d(apex.x(), apex.y(), above), 0.5},
-      {Vector3d(apex.x(), apex.y(), grasp), 0.5},
-      {Vector3d(apex.x(), apex.y(), grasp), -0.5},
-      {goal_ + Vector3d(0, 0, 0.0102 * S), -0.5},
-  };
+  std::vector<GraspWaypoint> out = grasp_from_above(waypoint_link_pose().translation(), z0_);
+  out.push_back({carry_point(goal_), -0.5});
+  return out;
 }
 
 std::vector<GraspWaypoint> NeedlePickEnv::perturbed_waypoints(int perturbation, Rng& rng) const {

@@ -160,11 +160,8 @@ StepResult NeedleReachEnv::step(const VecD& action) {
   DSP_DEMAND(world_ != nullptr, "NeedleReach: step() called before reset()");
   DSP_DEMAND(action.size() == kActDim, "NeedleReach expects an action of size " << kActDim << ", got " << action.size());
   double a[kActDim];
-  for (int i = 0; i < kActDim; ++i) {
-    // A NaN action cannot be simulated; end the episode as a non-finite failure.
-    if (!std::isfinite(action[i])) return observe(false);
-    a[i] = std::clamp(action[i], -1.0, 1.0);
-  }
+  // A NaN action cannot be simulated; end the episode as a non-finite failure.
+  if (!clipped_action(action, a)) return observe(false);
   a[3] = 0.0;   // rotation disabled in this task
   a[4] = -1.0;  // block_gripper: jaws always closed
   arm_->apply_action(a);
@@ -194,9 +191,7 @@ StepResult NeedleReachEnv::observe(bool finite) const {
   r.observation.resize(kObsDim);
   arm_->write_observation(r.observation.data());
   r.desired_goal = goal_;
-  r.finite = finite && r.observation.allFinite();
-  r.success = r.finite && (tip_position() - goal_).norm() < kSuccessDistance;
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite, [&] { return (tip_position() - goal_).norm() < kSuccessDistance; });
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "envs/psm_kinematics.hpp"
+#include "envs/waypoint_expert.hpp"
 
 namespace dspbench {
 namespace {
@@ -34,10 +35,7 @@ class WaypointOracle {
     }
     const GraspWaypoint& wp = waypoints_[next_];
     const Vector3d e = wp.position - eef;
-    Vector3d d = e / (0.01 * S);
-    const double largest = d.cwiseAbs().maxCoeff();
-    if (largest > 1.0) d /= largest;
-    a.head<3>() = params_.gain * d;
+    a.head<3>() = waypoint_velocity(e, params_.gain);
     bool done = e.norm() / S < params_.tolerance;
     if (params_.rotate) {
       // Raw radians, not wrapped (SurRoL quirk 3).
@@ -56,32 +54,6 @@ class WaypointOracle {
   OracleParams params_;
   double yaw_target_;
   size_t next_ = 0;
-};
-
-// A variant runs its own list; a shadow clean oracle fed the same states labels deviation.
-class GraspExpert : public Expert {
- public:
-  GraspExpert(const PsmGraspEnv& env, WaypointOracle variant, std::optional<WaypointOracle> clean)
-      : env_(env), variant_(std::move(variant)), clean_(std::move(clean)) {}
-
-  VecD act() override {
-    const Vector3d eef = env_.arm().eef_position();
-    const double yaw = psm::euler_xyz(env_.arm().eef_pose().linear()).z();
-    VecD a = variant_.act(eef, yaw);
-    if (clean_ && !deviating_) {
-      const VecD c = clean_->act(eef, yaw);
-      if (c != a) deviating_ = true;
-    }
-    return a;
-  }
-  bool deviating() const override { return deviating_; }
-  int waypoint() const override { return variant_.next(); }
-
- private:
-  const PsmGraspEnv& env_;
-  WaypointOracle variant_;
-  std::optional<WaypointOracle> clean_;
-  bool deviating_ = false;
 };
 
 }  // namespace
@@ -211,10 +183,7 @@ StepResult PsmGraspEnv::step(const VecD& action) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": step() called before reset()");
   DSP_DEMAND(action.size() == kActDim, task_name() << " expects an action of size " << kActDim << ", got " << action.size());
   double a[kActDim];
-  for (int i = 0; i < kActDim; ++i) {
-    if (!std::isfinite(action[i])) return observe(false);
-    a[i] = std::clamp(action[i], -1.0, 1.0);
-  }
+  if (!clipped_action(action, a)) return observe(false);
   if (!rotation_enabled()) a[3] = 0.0;
   // _set_action: grasp activation from the previous step's contacts, or release.
   if (a[4] < 0) {
@@ -246,11 +215,7 @@ void PsmGraspEnv::set_object_pose(const Eigen::Isometry3d& com_pose) {
   place_body_at_rest(*object_, to_bt(com_pose));
 }
 
-double PsmGraspEnv::aligned_yaw(double object_yaw) const {
-  const double a = psm::wrap_angle(object_yaw);
-  const double b = psm::wrap_angle(object_yaw + psm::kPi);
-  return std::abs(psm::wrap_angle(a - start_yaw_)) <= std::abs(psm::wrap_angle(b - start_yaw_)) ? a : b;
-}
+double PsmGraspEnv::aligned_yaw(double object_yaw) const { return psm::aligned_yaw(object_yaw, start_yaw_); }
 
 bool PsmGraspEnv::state_is_finite() const {
   if (!body_state_finite(*object_)) return false;
@@ -276,20 +241,21 @@ StepResult PsmGraspEnv::observe(bool finite) const {
     o[16 + i] = euler[i];
   }
   r.desired_goal = goal_;
-  r.finite = finite && r.observation.allFinite();
-  r.success = r.finite && task_success();
-  r.reward = r.success ? 0.0 : -1.0;
+  score_sparse(r, finite, [&] { return task_success(); });
   return r;
 }
 
 std::unique_ptr<Expert> PsmGraspEnv::make_expert(int perturbation, Rng& rng) {
   DSP_DEMAND(world_ != nullptr, task_name() << ": make_expert() called before reset()");
   const OracleParams params = oracle_params();
-  if (perturbation == 0) {
-    return std::make_unique<GraspExpert>(*this, WaypointOracle(clean_waypoints(), params, yaw_target()), std::nullopt);
-  }
-  return std::make_unique<GraspExpert>(*this, WaypointOracle(perturbed_waypoints(perturbation, rng), params, yaw_target()),
-                                       WaypointOracle(clean_waypoints(), params, yaw_target()));
+  auto sense = [this] {
+    const Vector3d eef = arm().eef_position();
+    const double yaw = psm::euler_xyz(arm().eef_pose().linear()).z();
+    return std::make_tuple(eef, yaw);
+  };
+  return shadowed_expert<WaypointOracle>(
+      perturbation, sense, [&] { return WaypointOracle(clean_waypoints(), params, yaw_target()); },
+      [&] { return WaypointOracle(perturbed_waypoints(perturbation, rng), params, yaw_target()); });
 }
 
 std::vector<double> PsmGraspEnv::state_vector() const {
@@ -305,6 +271,18 @@ std::vector<double> PsmGraspEnv::state_vector() const {
   return out;
 }
 
+std::vector<GraspWaypoint> grasp_from_above(const Eigen::Vector3d& at, double z0) {
+  const double above = z0 + (-0.0007 + 0.0102 + 0.005) * S;
+  const double grasp = z0 + (-0.0007 + 0.0102) * S;
+  return {
+      {Vector3d(at.x(), at.y(), above), 0.5},
+      {Vector3d(at.x(), at.y(), grasp), 0.5},
+      {Vector3d(at.x(), at.y(), grasp), -0.5},
+  };
+}
+
+Eigen::Vector3d carry_point(const Eigen::Vector3d& goal) { return goal + Vector3d(0, 0, 0.0102 * S); }
+
 std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::vector<GraspWaypoint> clean,
                                                   int perturbation, size_t grasp, size_t carry,
                                                   const Eigen::Vector3d& goal, Rng& rng) {
@@ -314,7 +292,7 @@ std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::
     case 2:
       return with_missed_grasp(clean, grasp, rng);
     case 3:
-      clean[carry].position = offset_in_workspace(goal, rng, 0.06, 0.10) + Eigen::Vector3d(0, 0, 0.0102 * S);
+      clean[carry].position = carry_point(offset_in_workspace(goal, rng, 0.06, 0.10));
       return clean;
     default:
       DSP_FAIL(task << " has no perturbation " << perturbation

@@ -149,6 +149,12 @@ std::vector<GraspWaypoint> with_double_grasp(const std::vector<GraspWaypoint>& c
 // didnt_grasp: the descent stops 0.02-0.03 above the grasp point, the jaws close on nothing there,
 // and the rest of the movement follows unchanged.
 std::vector<GraspWaypoint> with_missed_grasp(const std::vector<GraspWaypoint>& clean, size_t grasp, Rng& rng);
+// The clean approach of the pick-and-carry tasks (NeedlePick, GauzeRetrieve) to the point `at`
+// of an object whose waypoint link rested at height `z0`: open 0.5 cm (scaled) above the grasp
+// height (the link's z plus the jaw's (-0.0007 + 0.0102) x scaling), descend open, close.
+std::vector<GraspWaypoint> grasp_from_above(const Eigen::Vector3d& at, double z0);
+// Where the EEF carries a grasped object to reach `goal`: 1.02 cm (scaled) above it (EEF = tip + 1.02 cm).
+Eigen::Vector3d carry_point(const Eigen::Vector3d& goal);
 // The perturbations of the pick-and-carry tasks (NeedlePick, GauzeRetrieve): 1 double_grasp,
 // 2 didnt_grasp, 3 wrong_goal (waypoint `carry` goes 0.06-0.10 away from `goal`, still 0.0102·S above).
 std::vector<GraspWaypoint> pick_and_carry_variant(const std::string& task, std::vector<GraspWaypoint> clean,

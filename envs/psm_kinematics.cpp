@@ -23,9 +23,9 @@ constexpr double kWristLength = 0.0091;
 
 Isometry3d dh_link_i(const Joints& q, int i) {
   switch (i) {
-    case 1: return dh::link(kPi / 2, 0, q[0] + kPi / 2, 0);
-    case 2: return dh::link(-kPi / 2, 0, q[1] - kPi / 2, 0);
-    case 3: return dh::link(kPi / 2, 0, 0, q[2] - kInsertionOffset);
+    case 1:
+    case 2:
+    case 3: return dh::rcm_link(q, i, kInsertionOffset);
     case 4: return dh::link(0, 0, q[3], kToolLength);
     case 5: return dh::link(-kPi / 2, 0, q[4] - kPi / 2, 0);
     default: return dh::link(-kPi / 2, kWristLength, q[5] - kPi / 2, 0);
@@ -53,6 +53,12 @@ Isometry3d slide_z(double d) {
 }
 
 }  // namespace
+
+double aligned_yaw(double object_yaw, double start_yaw) {
+  const double a = wrap_angle(object_yaw);
+  const double b = wrap_angle(object_yaw + kPi);
+  return std::abs(wrap_angle(a - start_yaw)) <= std::abs(wrap_angle(b - start_yaw)) ? a : b;
+}
 
 double wrap_angle(double angle) {
   double w = std::remainder(angle, 2 * kPi);  // in [-pi, pi]

@@ -58,5 +58,8 @@ Eigen::Matrix3d rotation_from_euler_xyz(double roll, double pitch, double yaw);
 
 // Angle wrapped to (-pi, pi].
 double wrap_angle(double angle);
+// Of the two yaws that grasp a symmetric object of yaw `object_yaw` (psi and psi + pi, wrapped),
+// the one closer to `start_yaw`: the wrist then turns the shorter way.
+double aligned_yaw(double object_yaw, double start_yaw);
 
 }  // namespace dspbench::psm

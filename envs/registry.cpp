@@ -1,6 +1,5 @@
 #include <mutex>
 
-#include "envs/ecm_tasks.hpp"
 #include "envs/env.hpp"
 #include "envs/tasks.hpp"
 

@@ -10,7 +10,7 @@
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "tests/envs/digest.hpp"
-#include "envs/ecm_tasks.hpp"
+#include "envs/tasks.hpp"
 
 namespace dspbench {
 namespace {
