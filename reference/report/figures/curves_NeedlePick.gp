@@ -1,4 +1,4 @@
-# dspbench report v1 fnv1a64=fdd162753963107b
+# dspbench report v1 fnv1a64=8f6dfaf49e81237c
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'curves_NeedlePick.png'
@@ -8,7 +8,7 @@ set ylabel 'success rate'
 set yrange [0:1.05]
 set key outside right
 set grid
-plot 'curves_NeedlePick.dat' index 0 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dp', 'curves_NeedlePick.dat' index 1 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dsp', 'curves_NeedlePick.dat' index 2 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian clean only', 'curves_NeedlePick.dat' index 3 using 1:2:3:4 with yerrorlines lw 2 title '100 clean dsp', 'curves_NeedlePick.dat' index 4 using 1:2:3:4 with yerrorlines lw 2 title '100 clean bc (not flat)', 'curves_NeedlePick.dat' index 5 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian oracle'
+plot 'curves_NeedlePick.dat' index 0 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dp', 'curves_NeedlePick.dat' index 1 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dsp', 'curves_NeedlePick.dat' index 2 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian clean\_only', 'curves_NeedlePick.dat' index 3 using 1:2:3:4 with yerrorlines lw 2 title '100 clean dsp', 'curves_NeedlePick.dat' index 4 using 1:2:3:4 with yerrorlines lw 2 title '100 clean bc (not flat)', 'curves_NeedlePick.dat' index 5 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian oracle'
 set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'
 set output 'curves_NeedlePick.pdf'
 replot

@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=9d431539e4d9ddab
+# dspbench report v1 fnv1a64=bb623b8a5995617d
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'profiles_filter_modes.png'
-set title 'filter\\_modes: performance profiles over 2 shared strata'
+set title 'filter\_modes: performance profiles over 2 shared strata'
 set xlabel 'success rate {/Symbol t}'
 set ylabel 'fraction of runs with score > {/Symbol t}'
 set yrange [0:1.05]

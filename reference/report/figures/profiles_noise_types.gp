@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=cee648964c6105fc
+# dspbench report v1 fnv1a64=0f90f3564ec50de4
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'profiles_noise_types.png'
-set title 'noise\\_types: performance profiles over 2 shared strata'
+set title 'noise\_types: performance profiles over 2 shared strata'
 set xlabel 'success rate {/Symbol t}'
 set ylabel 'fraction of runs with score > {/Symbol t}'
 set yrange [0:1.05]

@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=6bc8079ccc2a0368
+# dspbench report v1 fnv1a64=9f6ddbeab7530bea
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'profiles_demo_counts.png'
-set title 'demo\\_counts: performance profiles over 1 shared strata'
+set title 'demo\_counts: performance profiles over 1 shared strata'
 set xlabel 'success rate {/Symbol t}'
 set ylabel 'fraction of runs with score > {/Symbol t}'
 set yrange [0:1.05]

@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=9e77ee12bc2a3da8
+# dspbench report v1 fnv1a64=71395df8e29489a6
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'profiles_filter_modes.png'
-set title 'filter\\_modes: performance profiles over 1 shared strata'
+set title 'filter\_modes: performance profiles over 1 shared strata'
 set xlabel 'success rate {/Symbol t}'
 set ylabel 'fraction of runs with score > {/Symbol t}'
 set yrange [0:1.05]

@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=8ffed591cd6d71e9
+# dspbench report v1 fnv1a64=d433cb3fff299191
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'profiles_noise_types.png'
-set title 'noise\\_types: performance profiles over 1 shared strata'
+set title 'noise\_types: performance profiles over 1 shared strata'
 set xlabel 'success rate {/Symbol t}'
 set ylabel 'fraction of runs with score > {/Symbol t}'
 set yrange [0:1.05]

@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=ca3daf793395ea65
+# dspbench report v1 fnv1a64=9e93bcf0aaad80ef
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'thresholds_BiPegTransfer.png'
-set title 'BiPegTransfer: thresholds (strict_var = mu - sigma^2), (25,25), online'
+set title 'BiPegTransfer: thresholds (strict\_var = mu - sigma\^2), (25,25), online'
 set ylabel 'success rate (IQM, 95% CI)'
 set yrange [0:1.05]
 set style data histogram

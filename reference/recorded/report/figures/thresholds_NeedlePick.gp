@@ -1,8 +1,8 @@
-# dspbench report v1 fnv1a64=14803938ab366af7
+# dspbench report v1 fnv1a64=134411c17431f0d9
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'thresholds_NeedlePick.png'
-set title 'NeedlePick: thresholds (strict_var = mu - sigma^2), (25,25), online'
+set title 'NeedlePick: thresholds (strict\_var = mu - sigma\^2), (25,25), online'
 set ylabel 'success rate (IQM, 95% CI)'
 set yrange [0:1.05]
 set style data histogram

@@ -1,4 +1,4 @@
-# dspbench report v1 fnv1a64=d58f3ffd9d8cb82f
+# dspbench report v1 fnv1a64=8f405f8f88f4f1aa
 set encoding utf8
 set terminal pngcairo size 900,560 font 'DejaVu Sans,11'
 set output 'curves_NeedlePick.png'
@@ -8,7 +8,7 @@ set ylabel 'success rate'
 set yrange [0:1.05]
 set key outside right
 set grid
-plot 'curves_NeedlePick.dat' index 0 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dsp oracle'
+plot 'curves_NeedlePick.dat' index 0 using 1:2:3:4 with yerrorlines lw 2 title '(25,25) gaussian dsp\_oracle'
 set terminal pdfcairo size 6in,3.7in font 'DejaVu Sans,9'
 set output 'curves_NeedlePick.pdf'
 replot
