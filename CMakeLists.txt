@@ -109,7 +109,8 @@ file(RELATIVE_PATH _data_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_F
 set_source_files_properties(${CMAKE_SOURCE_DIR}/core/data_dir.cpp PROPERTIES
   COMPILE_DEFINITIONS DSPBENCH_INSTALL_DATA_FROM_BIN="${_data_from_bin}")
 file(GLOB _data_files CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}
-  ${CMAKE_SOURCE_DIR}/profiles/*.toml ${CMAKE_SOURCE_DIR}/grids/*.toml ${CMAKE_SOURCE_DIR}/paper/*
+  ${CMAKE_SOURCE_DIR}/profiles/*.toml ${CMAKE_SOURCE_DIR}/grids/*.toml ${CMAKE_SOURCE_DIR}/experiments/*.toml
+  ${CMAKE_SOURCE_DIR}/paper/*
   ${CMAKE_SOURCE_DIR}/reference/results.csv ${CMAKE_SOURCE_DIR}/reference/results.csv.meta.json)
 set(_data_copies "")
 foreach(_file ${_data_files})
@@ -152,9 +153,9 @@ target_link_libraries(dspbench PRIVATE dspbench_harness CLI11::CLI11)
 add_executable(dspbench_micro benchmark/micro.cpp)
 target_link_libraries(dspbench_micro PRIVATE dspbench_warnings dspbench_harness benchmark::benchmark)
 
-# `cmake --install build --prefix P`: P/bin/dspbench{,_micro}, P/share/dspbench/{profiles,grids,paper}.
+# `cmake --install build --prefix P`: P/bin/dspbench{,_micro}, P/share/dspbench/{profiles,grids,experiments,paper}.
 install(TARGETS dspbench dspbench_micro RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY profiles grids DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench FILES_MATCHING PATTERN "*.toml")
+install(DIRECTORY profiles grids experiments DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench FILES_MATCHING PATTERN "*.toml")
 install(DIRECTORY paper DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench)
 install(FILES reference/results.csv reference/results.csv.meta.json DESTINATION ${CMAKE_INSTALL_DATADIR}/dspbench/reference OPTIONAL)
 

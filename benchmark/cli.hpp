@@ -6,6 +6,8 @@
 
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace dspbench::cli {
 
@@ -16,6 +18,18 @@ struct Subcommand {
   std::function<int()> run;
 };
 
+// What `dspbench sweep` does, as `dspbench run` calls it too (benchmark/cli_sweep.cpp).
+struct SweepRequest {
+  std::string grid = "paper", profile = "quick", results = "results", shard = "1/1";
+  std::vector<std::string> only;  // artefacts; empty: all
+  int jobs = 2;
+  bool dry_run = false, collect = false, quiet = false, retry_failed = false, no_paper = false;
+  // Called once the results directory is locked, before any cell runs (not on --dry-run).
+  std::function<void()> before_cells;
+};
+// Returns the exit code of `dspbench sweep`.
+int sweep(const SweepRequest& request);
+
 Subcommand add_tasks(CLI::App& app);
 Subcommand add_methods(CLI::App& app);  // benchmark/cli_methods.cpp
 Subcommand add_expert(CLI::App& app);
@@ -23,6 +37,7 @@ Subcommand add_train(CLI::App& app);
 Subcommand add_threshold(CLI::App& app);
 Subcommand add_sweep(CLI::App& app);
 Subcommand add_report(CLI::App& app);
+Subcommand add_run(CLI::App& app);      // benchmark/cli_run.cpp
 Subcommand add_stats(CLI::App& app);    // benchmark/cli_stats.cpp
 Subcommand add_compare(CLI::App& app);  // benchmark/cli_stats.cpp
 Subcommand add_page(CLI::App& app);     // benchmark/cli_stats.cpp

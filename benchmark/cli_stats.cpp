@@ -6,10 +6,12 @@
 
 #include "benchmark/cli.hpp"
 #include "benchmark/cli_numbers.hpp"
+#include "benchmark/experiment.hpp"
 #include "benchmark/grid.hpp"
 #include "benchmark/grid_tables.hpp"
 #include "core/data_dir.hpp"
 #include "core/error.hpp"
+#include "core/method.hpp"
 #include "report/compare.hpp"
 #include "report/page.hpp"
 #include "report/scores.hpp"
@@ -106,12 +108,21 @@ Subcommand add_page(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "page", "Write DIR/report/: the paper's tables, figures, claim check and report.html from a results directory");
   sub->add_option("--results", a->results, "Results directory (with results.csv)")->capture_default_str();
-  sub->add_option("--profile", a->profile, "Profile named in captions (default: from the result rows)");
-  sub->add_option("--grid", a->grid, "Grid declaring the tables: 'paper' or a .toml file")->capture_default_str();
+  auto* profile_flag = sub->add_option(
+      "--profile", a->profile, "Profile named in captions (default: DIR/experiment.toml's, else from the result rows)");
+  auto* grid_flag = sub->add_option("--grid", a->grid,
+                                    "Grid declaring the tables: 'paper' or a .toml file (default: DIR/experiment.toml's, else paper)")
+                        ->capture_default_str();
   add_number(sub, "--reps", a->options.reps, "Bootstrap replicates", 1, static_cast<int>(kMaxReps));
   add_number(sub, "--seed", a->options.seed, "Seed of the bootstrap draws");
   sub->add_flag("--no-paper", a->no_paper, "Tables without the paper's numbers (no paper/reported.csv needed)");
-  return {sub, [a] {
+  return {sub, [a, profile_flag, grid_flag] {
+            // A results directory `dspbench run` made says its grid and profile; a flag still wins.
+            if (has_sealed_experiment(a->results)) {
+              const Experiment e = read_sealed_experiment(a->results);
+              if (profile_flag->count() == 0) a->profile = load_profile(e.profile).name;
+              if (grid_flag->count() == 0) a->grid = e.grid;
+            }
             a->options.paper = !a->no_paper;
             const auto written = report::write_report(a->results, a->profile, report_layout(load_grid(a->grid)), a->options);
             for (const auto& note : written.notes) std::fprintf(stderr, "dspbench: %s\n", note.c_str());

@@ -28,6 +28,7 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   const std::vector<Subcommand> subcommands = {
       add_tasks(app), add_methods(app), add_expert(app), add_train(app), add_threshold(app), add_sweep(app), add_report(app),
+      add_run(app),
       add_stats(app),
       add_compare(app),
       add_page(app),

@@ -15,7 +15,7 @@ namespace {
 const std::map<std::string, int>& kinds() {
   static const std::map<std::string, int> k = {{"cell", 1},     {"filter_log", 1}, {"results", 1}, {"artefact", 1},
                                                {"table", 1},    {"report", 1},     {"dataset", 1},    {"curve", 1},
-                                               {"filter_diagnosis", 1}};
+                                               {"filter_diagnosis", 1}, {"experiment", 1}};
   return k;
 }
 

@@ -37,6 +37,7 @@ namespace dspbench::file_format {
 //   table       tables and report tables (.csv, .tex)
 //   report      report figures' data, gnuplot scripts, claims.md, report.html
 //   dataset     `dspbench expert --save` demonstrations, read by `train --dataset`
+//   experiment  results/experiment.toml: the experiment `dspbench run` ran (benchmark/experiment.hpp)
 int current_version(const std::string& kind);  // 0 for an unknown kind
 
 // `body` with the header line for `kind` (current version) in front; the comment style
