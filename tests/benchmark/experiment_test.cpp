@@ -127,6 +127,22 @@ TEST(Experiment, EveryShippedExperimentParsesAndNamesWhatExists) {
     EXPECT_EQ(error_text([&] { load_experiment(name); }), "(no error)") << name;
 }
 
+// docs/guide/sweeps.md shows experiments/readme.toml as it is.
+TEST(Experiment, TheGuidesExampleIsTheShippedReadmeExperiment) {
+  const std::string guide = read_file(std::string(DSPBENCH_SOURCE_DIR) + "/docs/guide/sweeps.md");
+  const std::string open = "```toml\n";
+  const size_t at = guide.find(open);
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = guide.find("```", at + open.size());
+  ASSERT_NE(end, std::string::npos);
+  const std::string block = guide.substr(at + open.size(), end - at - open.size());
+  EXPECT_EQ(block, read_file(std::string(DSPBENCH_SOURCE_DIR) + "/experiments/readme.toml"));
+  const Experiment e = parse_experiment(block, "docs/guide/sweeps.md");
+  EXPECT_EQ(e.grid, "readme");
+  EXPECT_EQ(e.profile, "readme");
+  EXPECT_EQ(e.results, "results/readme");
+}
+
 // An experiment file of the tiny grid on the smoke profile (seconds).
 std::string write_tiny_experiment(const std::string& dir, const std::string& name, const std::string& only,
                                   const std::string& results) {
