@@ -84,6 +84,7 @@ Experiment parse_experiment(const std::string& text, const std::string& source) 
   e.profile_line = static_cast<int>(table.get("profile")->source().begin.line);
   e.results = required_string(table, "results", source);
   e.only = toml_strings(table, "only", source, {});
+  if (const toml::node* node = table.get("only")) e.only_line = static_cast<int>(node->source().begin.line);
   for (const auto& a : e.only)
     DSP_DEMAND(!a.empty(), toml_line(source, *table.get("only")) << ": 'only' must name artefacts, got an empty string");
   if (const toml::node* node = table.get("jobs")) {
@@ -143,7 +144,7 @@ void check_experiment(const Experiment& e) {
     try {
       grid.artefact(artefact);
     } catch (const Error& error) {
-      DSP_FAIL(e.source << ": only '" << artefact << "': " << error.what());
+      DSP_FAIL(at(e.only_line, "only") << " '" << artefact << "': " << error.what());
     }
   }
 }

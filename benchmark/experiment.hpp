@@ -28,7 +28,7 @@ struct Experiment {
   int jobs = 2;
   bool no_paper = false;
   std::string source;  // the file it was read from
-  int grid_line = 0, profile_line = 0;  // where the file names them (0: not read from a file)
+  int grid_line = 0, profile_line = 0, only_line = 0;  // where the file names them (0: not read from a file)
 };
 
 // Parses an experiment; errors name `source` and the line.

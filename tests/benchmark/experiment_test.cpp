@@ -102,7 +102,7 @@ TEST(Experiment, AGridOrProfileThatIsNotThereIsNamedAtItsLine) {
       << profile_error;
   const Experiment no_artefact = parse_experiment("grid = \"readme\"\nprofile = \"smoke\"\nresults = \"r\"\nonly = \"x\"\n", "e.toml");
   const std::string only_error = error_text([&] { check_experiment(no_artefact); });
-  EXPECT_EQ(only_error.rfind("e.toml: only 'x': unknown artefact 'x' (known: needle_pick)", 0), 0u) << only_error;
+  EXPECT_EQ(only_error.rfind("e.toml:4: only 'x': unknown artefact 'x' (known: needle_pick)", 0), 0u) << only_error;
   EXPECT_EQ(error_text([&] { load_experiment("nope"); }).rfind("unknown experiment 'nope'", 0), 0u);
 }
 
