@@ -68,12 +68,17 @@ RunResult small_run(int threads, nn::Precision precision = nn::Precision::kFp32)
 // Pinned on main at a2610d9, before `precision` existed, in the AVX-512 build (-O3 -march=native,
 // GCC 12): fp32 must never move. (Eigen's fallback kernel without AVX-512 has other bits.)
 TEST(Precision, Fp32DefaultKeepsItsPinnedDigest) {
+  const RunResult one = small_run(1);
+  EXPECT_EQ(small_run(2).digest, one.digest);
 #if !defined(__AVX512F__)
   GTEST_SKIP() << "the digest is pinned for the AVX-512 kernels";
-#endif
-  const RunResult one = small_run(1);
+#elif defined(__SANITIZE_ADDRESS__) || !defined(NDEBUG)
+  // The sanitizer build compiles at -O2 (CMakeLists.txt), which vectorises the code around the
+  // GEMM differently: other bits, the same computation. The pin holds for the Release flags.
+  GTEST_SKIP() << "the digest is pinned for the Release build's flags (-O3 -march=native -DNDEBUG)";
+#else
   EXPECT_EQ(one.digest, 0x7869c386723fb360ull) << std::hex << one.digest;
-  EXPECT_EQ(small_run(2).digest, one.digest);
+#endif
 }
 
 // bf16 is a computation of its own, reproducible on 1 and 2 threads, and close to fp32: the losses
