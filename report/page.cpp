@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
-#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -33,10 +32,7 @@ std::string portable_path(const std::string& path) {
     if (path.compare(0, data.size(), data) == 0) shown = "<data directory>/" + path.substr(data.size());
   } catch (const Error&) {
   }
-  const std::string body = read_file(path);
-  std::ostringstream out;
-  out << shown << " (fnv1a64 " << std::hex << std::setw(16) << std::setfill('0') << fnv1a64(body.data(), body.size()) << ")";
-  return out.str();
+  return shown + " (fnv1a64 " + hex_digest(read_file(path)) + ")";
 }
 
 }  // namespace
